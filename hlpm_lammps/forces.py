@@ -97,7 +97,12 @@ class BondForces:
 
 
 class AngleForces:
-    """Harmonic angles (a, centre, b) with K (LAMMPS coefficient, J/rad^2 / 2) and theta0 (rad)."""
+    """Three-body terms on angles (a, centre, b), one style per model (LAMMPS' formulas):
+
+    - harmonic: E = K (theta - theta0)^2, K the LAMMPS coefficient = beta / 2 (J/rad^2);
+    - cross: E = kss (r1 - r0)(r2 - r0), r1, r2 the lengths centre-a and centre-b (angle_style
+      cross with kbs0 = kbs1 = 0): F_a = -kss (r2 - r0) u1, F_b = -kss (r1 - r0) u2.
+    """
 
     SMALL = 0.001  # LAMMPS angle_harmonic's floor on sin(theta)
 
@@ -105,42 +110,58 @@ class AngleForces:
         self.n = model.n_particles
         self.triplets = model.angles.copy()
         self.atype = model.angle_type.copy()
-        self.K = np.array([at.beta / 2.0 for at in model.angle_types])[self.atype] if len(self.atype) else np.zeros(0)
-        self.theta0 = np.array([at.theta0 for at in model.angle_types])[self.atype] if len(self.atype) else np.zeros(0)
+        types = model.angle_types
+        self.cross = bool(types) and types[0].style == "cross"
+        if any((at.style == "cross") != self.cross for at in types):
+            raise ValueError("one angle style per model")
+        per = lambda name: np.array([getattr(at, name) for at in types])[self.atype] if len(self.atype) else np.zeros(0)  # noqa: E731
+        self.K = per("kss") if self.cross else 0.5 * per("beta")
+        self.theta0 = per("theta0")
+        self.r0 = per("r0")
+
+    def _vectors(self, x, t):
+        d1 = x[t[:, 0]] - x[t[:, 1]]
+        d2 = x[t[:, 2]] - x[t[:, 1]]
+        rsq1 = d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1] + d1[:, 2] * d1[:, 2]
+        rsq2 = d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2]
+        return d1, d2, rsq1, rsq2, np.sqrt(rsq1), np.sqrt(rsq2)
 
     def compute(self, x, f):
         if len(self.triplets) == 0:
             return 0.0
         i1, i2, i3 = self.triplets[:, 0], self.triplets[:, 1], self.triplets[:, 2]
-        d1 = x[i1] - x[i2]
-        d2 = x[i3] - x[i2]
-        rsq1 = d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1] + d1[:, 2] * d1[:, 2]
-        rsq2 = d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2]
-        r1, r2 = np.sqrt(rsq1), np.sqrt(rsq2)
-        c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
-        c = np.clip(c, -1.0, 1.0)
-        s = np.sqrt(1.0 - c * c)
-        s = 1.0 / np.maximum(s, self.SMALL)
-        dtheta = np.arccos(c) - self.theta0
-        tk = self.K * dtheta
-        a = -2.0 * tk * s
-        a11 = a * c / rsq1
-        a12 = -a / (r1 * r2)
-        a22 = a * c / rsq2
-        f1 = a11[:, None] * d1 + a12[:, None] * d2
-        f3 = a22[:, None] * d2 + a12[:, None] * d1
+        d1, d2, rsq1, rsq2, r1, r2 = self._vectors(x, self.triplets)
+        if self.cross:
+            dr1, dr2 = r1 - self.r0, r2 - self.r0
+            f1 = (-self.K * dr2 / r1)[:, None] * d1
+            f3 = (-self.K * dr1 / r2)[:, None] * d2
+            energy = float(np.sum(self.K * dr1 * dr2))
+        else:
+            c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
+            c = np.clip(c, -1.0, 1.0)
+            s = np.sqrt(1.0 - c * c)
+            s = 1.0 / np.maximum(s, self.SMALL)
+            dtheta = np.arccos(c) - self.theta0
+            tk = self.K * dtheta
+            a = -2.0 * tk * s
+            a11 = a * c / rsq1
+            a12 = -a / (r1 * r2)
+            a22 = a * c / rsq2
+            f1 = a11[:, None] * d1 + a12[:, None] * d2
+            f3 = a22[:, None] * d2 + a12[:, None] * d1
+            energy = float(np.sum(tk * dtheta))
         idx = np.concatenate([i1, i2, i2, i3])
         for k in range(3):
             w = np.concatenate([f1[:, k], -f1[:, k], -f3[:, k], f3[:, k]])
             f[:, k] += _scatter(self.n, idx, w)
-        return float(np.sum(tk * dtheta))
+        return energy
 
     def energy_of(self, x, index):
         """Energies (J) of the angles ``index`` at positions x."""
-        t = self.triplets[index]
-        d1 = x[t[:, 0]] - x[t[:, 1]]
-        d2 = x[t[:, 2]] - x[t[:, 1]]
-        c = np.sum(d1 * d2, axis=1) / np.sqrt(np.sum(d1 * d1, axis=1) * np.sum(d2 * d2, axis=1))
+        d1, d2, _, _, r1, r2 = self._vectors(x, self.triplets[index])
+        if self.cross:
+            return self.K[index] * (r1 - self.r0[index]) * (r2 - self.r0[index])
+        c = np.sum(d1 * d2, axis=1) / (r1 * r2)
         dtheta = np.arccos(np.clip(c, -1.0, 1.0)) - self.theta0[index]
         return self.K[index] * dtheta * dtheta
 
@@ -156,7 +177,7 @@ class AngleForces:
         hit = np.isin(key(t[:, 0], t[:, 1]), dead) | np.isin(key(t[:, 1], t[:, 2]), dead)
         energy = float(np.sum(self.energy_of(x, np.flatnonzero(hit)))) if x is not None and hit.any() else 0.0
         self.triplets, self.atype = t[~hit], self.atype[~hit]
-        self.K, self.theta0 = self.K[~hit], self.theta0[~hit]
+        self.K, self.theta0, self.r0 = self.K[~hit], self.theta0[~hit], self.r0[~hit]
         return energy
 
 

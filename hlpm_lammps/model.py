@@ -27,10 +27,19 @@ class BondType:
 
 @dataclass(frozen=True)
 class AngleType:
-    """Harmonic angular spring U = beta/2 (theta - theta0)^2 (beta in J/rad^2, theta0_deg in degrees)."""
+    """A three-body term on an angle (a, centre, b).
+
+    style "harmonic": angular spring U = beta/2 (theta - theta0)^2 (beta in J/rad^2, theta0_deg in
+    degrees), LAMMPS ``angle_style harmonic``.  style "cross": stretch-stretch coupling
+    U = kss (r_ca - r0)(r_cb - r0) (kss in N/m, r0 in m), LAMMPS ``angle_style cross`` with its
+    bond-angle terms zero.
+    """
 
     beta: float
     theta0_deg: float
+    style: str = "harmonic"
+    kss: float = 0.0
+    r0: float = 0.0
 
     @property
     def theta0(self):
@@ -125,14 +134,17 @@ class Model:
 
 
 def _law(material, spec, interaction):
-    """(bond shells in units of r0, their k in N/m, angular beta in J/rad^2 or None)."""
+    """(bond shells in units of r0, their k in N/m, the AngleType of the 60-degree angles or None)."""
     law = interaction.law
     if law in ("alpha", "lj", "table"):
         ks = potentials.alpha_stiffness(material, spec)
         return list(lat.SHELLS[spec.kind]), ks, None
     if law == "alpha_beta":
         k, beta = potentials.alpha_beta_constants(material, spec)
-        return [1.0], [k], beta
+        return [1.0], [k], AngleType(beta, 60.0)
+    if law == "alpha_cross":
+        k, kss = potentials.alpha_cross_constants(material, spec)
+        return [1.0], [k], AngleType(0.0, 60.0, "cross", kss, spec.r0)
     if law == "two_layer":
         nu_model = potentials.model_poisson(spec.kind, spec.plane)
         if spec.kind == "triangular" and abs(material.nu - nu_model) > 1e-3:
@@ -174,7 +186,7 @@ def _table_stiffness(bt, case):
     return float(np.max(np.abs(np.diff(t.f[sel]) / np.diff(t.r[sel]))))
 
 
-def _omega_max(model, spec, ks, beta):
+def _omega_max(model, spec, ks, angle):
     law = model.case.interaction.law
     m = model.mass
     if law == "alpha":
@@ -188,11 +200,14 @@ def _omega_max(model, spec, ks, beta):
         second = [(math.sqrt(3) * r0 * math.cos(a), math.sqrt(3) * r0 * math.sin(a)) for a in (math.pi / 6, math.pi / 2, 5 * math.pi / 6)]
         return potentials.bz_omega_max(first + second, [ks[0]] * 3 + [ks[1]] * 3, m, 2)
     if law == "alpha_beta":
-        if model.case.material.nu >= -0.2 and beta >= 0:
-            return math.sqrt((6.0 * ks[0] + 12.0 * beta / spec.r0**2) / m)
+        if model.case.material.nu >= -0.2:
+            return math.sqrt((6.0 * ks[0] + 12.0 * angle.beta / spec.r0**2) / m)
         from .stability import numerical_omega_max
 
         return numerical_omega_max(model)
+    if law == "alpha_cross":
+        # stiffness = B^T (k I + K_ss A) B <= (k + 4 K_ss) B^T B (|eig A| <= 4): a bound on the alpha one
+        return math.sqrt(6.0 * (ks[0] + 4.0 * angle.kss) / m)
     raise ValueError(law)
 
 
@@ -200,7 +215,7 @@ def build_model(case):
     """Build the :class:`Model` of a validated case (vectorised; ~seconds for 1e6 particles)."""
     material = case.material.material()
     spec = case.lattice
-    shells, ks, beta = _law(material, spec, case.interaction)
+    shells, ks, angle = _law(material, spec, case.interaction)
     pts, body, pairs, types, angles = [], [], [], [], []
     offset = 0
     for b, bspec in enumerate(case.bodies):
@@ -208,7 +223,7 @@ def build_model(case):
         if len(p) == 0:
             raise CaseError(f"geometry.bodies.{b}: holds no lattice site (size {list(bspec.size)} m, r0 {spec.r0:g} m)")
         pr, ty = lat.bonds(spec.kind, spec.r0, p, shells)
-        if beta is not None:
+        if angle is not None:
             angles.append(lat.angles_60(p, pr[ty == 0]) + offset)
         pts.append(p)
         body.append(np.full(len(p), b))
@@ -245,9 +260,11 @@ def build_model(case):
         wave_speed=float("nan"),
         angles=angles,
         angle_type=np.zeros(len(angles), np.int64),
-        angle_types=[AngleType(beta, 60.0)] if beta is not None else [],
+        angle_types=[angle] if angle is not None else [],
         contact=ContactLaw(case.interaction.contact_stiffness * ks[0], spec.r0) if case.interaction.contact else None,
-        info={"law": case.interaction.law, "k_N_per_m": ks, "beta_J_per_rad2": beta, "mass_kg": m, "eps_max": eps,
+        info={"law": case.interaction.law, "k_N_per_m": ks, "mass_kg": m, "eps_max": eps,
+              **({"beta_J_per_rad2": angle.beta} if angle is not None and angle.style == "harmonic" else {}),
+              **({"kss_N_per_m": angle.kss} if angle is not None and angle.style == "cross" else {}),
               **(potentials.lj_strength(material.E, case.interaction.p, case.interaction.q)
                  if case.interaction.law == "lj" else {})},
     )
@@ -257,7 +274,7 @@ def build_model(case):
                                   np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0], imp.radius + 0.5 * spec.r0)
     model.supports = [Support(np.asarray(sp.center, float), sp.contact_stiffness * ks[0], sp.radius + 0.5 * spec.r0, m)
                       for sp in case.supports]
-    omega = _omega_max(model, spec, ks, beta)
+    omega = _omega_max(model, spec, ks, angle)
     if model.impactor is not None:
         # the contact spring adds to a particle's own stiffness (bound: omega^2 + k_c (1/m + 1/M))
         omega = math.sqrt(omega**2 + model.impactor.k * (1.0 / m + 1.0 / model.impactor.mass))
@@ -279,10 +296,13 @@ def build_model(case):
     model.n_steps = int(math.ceil(n / every) * every)  # the last step is a dump frame
     model.dt, model.dt_stable, model.omega_max = dt, dt_stable, omega
     k_eff = sum(k * s * s for k, s in zip(ks, shells)) if case.interaction.law == "two_layer" else ks[0]
+    rho2 = m / (math.sqrt(3) / 2 * spec.r0**2)  # kg/m^2 of the triangular lattice
     if case.interaction.law == "alpha_beta":
         # long-wave c_L from the continuum constants: K_2D + mu_2D = sqrt(3)/2 k + sqrt(3)/4 (k + 6 beta / r0^2)
-        c2 = (math.sqrt(3) / 2 * ks[0] + math.sqrt(3) / 4 * (ks[0] + 6 * beta / spec.r0**2)) / (m / (math.sqrt(3) / 2 * spec.r0**2))
-        model.wave_speed = math.sqrt(c2)
+        model.wave_speed = math.sqrt((math.sqrt(3) / 2 * ks[0] + math.sqrt(3) / 4 * (ks[0] + 6 * angle.beta / spec.r0**2)) / rho2)
+    elif case.interaction.law == "alpha_cross":
+        # lambda_2D + 2 mu_2D = (sqrt(3)/4)(3 k + 6 K_ss)
+        model.wave_speed = math.sqrt(math.sqrt(3) / 4 * (3 * ks[0] + 6 * angle.kss) / rho2)
     else:
         model.wave_speed = potentials.long_wave_speed(spec.kind, k_eff, m, spec.r0)
     return model

@@ -42,7 +42,7 @@ def alpha_stiffness(material, lattice):
         raise CaseError(
             f"material.nu = {material.nu:g}: the alpha model on a {lattice.kind} lattice"
             f"{' in plane ' + lattice.plane if lattice.kind == 'triangular' else ''} has nu = {nu_model:.4g} only"
-            " (angular springs for other nu come with law = 'alpha_beta', not implemented yet)"
+            " (other nu: interaction.law = 'alpha_beta' below it, 'alpha_cross' above it)"
         )
     if lattice.kind == "chain":
         return [E * lattice.area / r0]
@@ -62,27 +62,66 @@ def alpha_beta_constants(material, lattice):
     plane strain: k = E h / (sqrt(3) (1 + nu) (1 - 2 nu)),
     beta = E h r0^2 (1 - 4 nu) / (6 sqrt(3) (1 + nu) (1 - 2 nu)).
 
-    The affine moduli K_2D = sqrt(3) k / 2 and mu_2D = (sqrt(3)/4)(k + 6 beta / r0^2) stay positive
-    for every nu in (-1, 1/2), so the same mapping covers nu above 1/3 (plane stress) or 1/4
-    (plane strain) with a *negative* angular stiffness: the route this project takes to nu > 1/3
-    (the alpha-beta-gamma "triple honeycomb" lattice of the paper's ref. [26] was not found).  The
-    intact lattice stays stable there (its Hessian has only the three rigid-body zero modes,
-    checked in the tests up to nu = 0.5); a damaged region can lose that stability, since an angle
-    of negative stiffness whose bonds have broken around it no longer has axial springs to hold it.
+    Covers nu in (-1, 1/3] (plane stress) or (-1, 1/4] (plane strain), where beta >= 0.  Above,
+    beta would be negative: the intact lattice survives that, but an angle whose bonds break around
+    it is left with nothing to hold it and the damaged region flies apart (the poisson_fracture_0443
+    case did), so nu above the range is an error that points to law = 'alpha_cross'.
     """
     if lattice.kind != "triangular":
         raise CaseError(f"interaction.law = 'alpha_beta' needs lattice.kind = 'triangular', not {lattice.kind!r}")
     E, nu, h, r0 = material.E, material.nu, lattice.thickness, lattice.r0
-    hi = 0.5
-    if not -1.0 < nu < hi:
-        raise CaseError(f"material.nu = {nu:g}: the alpha-beta model in plane {lattice.plane} covers nu in (-1, 0.5)")
+    hi = 1.0 / 3.0 if lattice.plane == "stress" else 0.25
+    if not -1.0 < nu <= hi + 1e-12:
+        raise CaseError(f"material.nu = {nu:g}: the alpha-beta model in plane {lattice.plane} covers nu in "
+                        f"(-1, {hi:.4g}]" + ("; for larger nu use interaction.law = 'alpha_cross'" if nu > hi else ""))
     if lattice.plane == "stress":
         k = E * h / (SQRT3 * (1.0 - nu))
         beta = SQRT3 * (1.0 - 3.0 * nu) * E * h * r0 * r0 / (18.0 * (1.0 - nu * nu))
     else:
         k = E * h / (SQRT3 * (1.0 + nu) * (1.0 - 2.0 * nu))
         beta = E * h * r0 * r0 * (1.0 - 4.0 * nu) / (6.0 * SQRT3 * (1.0 + nu) * (1.0 - 2.0 * nu))
-    return k, beta
+    return k, max(beta, 0.0)
+
+
+CROSS_MAX = 0.25  # K_ss / k below which the stretch-stretch energy is positive definite (see below)
+
+
+def alpha_cross_constants(material, lattice):
+    """Axial k (N/m) and stretch-stretch coupling K_ss (N/m) of the alpha-cross triangular lattice.
+
+    The route of this project to nu above 1/3 (plane stress) or 1/4 (plane strain): every 60-degree
+    angle (a, centre, b) of the lattice carries U = K_ss (r_ca - r0)(r_cb - r0), LAMMPS
+    ``angle_style cross`` with its bond-angle terms zero.  Affine strain energy gives the 2D moduli
+    (force per length) mu = (sqrt(3)/4)(k - 2 K_ss), lambda = (sqrt(3)/4)(k + 10 K_ss), so with
+    c = K_ss / k:
+
+    - plane stress: nu = (1 + 10 c) / (3 + 6 c), c = (3 nu - 1) / (10 - 6 nu),
+      E h = sqrt(3) k (1 - 2 c)(2 + 8 c) / (3 + 6 c);
+    - plane strain: nu = (1 + 10 c) / (4 + 16 c), c = (4 nu - 1) / (10 - 16 nu),
+      E h = (sqrt(3)/4) k (1 - 2 c)(5 + 26 c) / (2 + 8 c).
+
+    Stability, damaged or not: the energy is a quadratic form (1/2) s^T (k I + K_ss A) s of the
+    bond stretches s, A the bond-adjacency matrix of the angles (each bond is in at most 4 angles,
+    so |eigenvalues of A| <= 4).  For 0 <= c < 1/4 it is positive definite whatever bonds have
+    broken: the lattice is exactly as stable as its springs alone.  That caps nu below 7/9 (plane
+    stress) and 7/16 (plane strain); larger nu is an error.
+    """
+    if lattice.kind != "triangular":
+        raise CaseError(f"interaction.law = 'alpha_cross' needs lattice.kind = 'triangular', not {lattice.kind!r}")
+    E, nu, h = material.E, material.nu, lattice.thickness
+    stress = lattice.plane == "stress"
+    lo = 1.0 / 3.0 if stress else 0.25
+    hi = (1 + 10 * CROSS_MAX) / (3 + 6 * CROSS_MAX) if stress else (1 + 10 * CROSS_MAX) / (4 + 16 * CROSS_MAX)
+    if not lo - 1e-12 <= nu < hi:
+        raise CaseError(f"material.nu = {nu:g}: the alpha-cross model in plane {lattice.plane} covers nu in "
+                        f"[{lo:.4g}, {hi:.4g})" + ("; for smaller nu use interaction.law = 'alpha_beta'" if nu < lo else ""))
+    if stress:
+        c = max((3 * nu - 1) / (10 - 6 * nu), 0.0)
+        k = E * h * (3 + 6 * c) / (SQRT3 * (1 - 2 * c) * (2 + 8 * c))
+    else:
+        c = max((4 * nu - 1) / (10 - 16 * nu), 0.0)
+        k = 4 * E * h * (2 + 8 * c) / (SQRT3 * (1 - 2 * c) * (5 + 26 * c))
+    return k, c * k
 
 
 def two_layer_constants(material, lattice, k2_over_k1):

@@ -1,4 +1,5 @@
-"""Interaction laws beyond the alpha model: alpha-beta (angular springs) and two-layer axial.
+"""Interaction laws beyond the alpha model: alpha-beta (angular springs), alpha-cross (stretch-stretch
+coupling, nu above 1/3) and two-layer axial.
 
 Calibration (virtual tension test), forces against finite differences of the energy and against
 LAMMPS, stability limits, and broken-bond/angle bookkeeping on both engines.
@@ -33,8 +34,9 @@ SMALL = ("geometry.bodies.0.size=[0.012, 0.008]", "loads=[]", "outputs.probes=[]
     ("alpha_beta", -0.5, "stress"),
     ("alpha_beta", 1 / 3, "stress"),
     ("alpha_beta", 0.2, "strain"),
-    ("alpha_beta", 0.443, "stress"),
-    ("alpha_beta", 0.443, "strain"),
+    ("alpha_cross", 0.443, "stress"),
+    ("alpha_cross", 0.49, "stress"),
+    ("alpha_cross", 0.42, "strain"),
     ("two_layer", 1 / 3, "stress"),
 ])
 def test_calibration(law, nu, plane):
@@ -64,7 +66,10 @@ def _perturbed(m, scale=0.02, seed=3):
     return dataclasses.replace(m, positions=m.positions + d)
 
 
-@pytest.mark.parametrize("law,nu", [("alpha_beta", 0.21), ("alpha_beta", -0.5), ("two_layer", 1 / 3)])
+LAWS = [("alpha_beta", 0.21), ("alpha_beta", -0.5), ("alpha_cross", 0.443), ("two_layer", 1 / 3)]
+
+
+@pytest.mark.parametrize("law,nu", LAWS)
 def test_forces_are_minus_energy_gradient(law, nu):
     """F = -dE/dx: central differences of the total energy, step 1e-6 r0, to 1e-6 of max |F|."""
     m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}", *SMALL))
@@ -81,7 +86,7 @@ def test_forces_are_minus_energy_gradient(law, nu):
             assert fd == pytest.approx(f[i, a], abs=1e-6 * np.abs(f).max())
 
 
-@pytest.mark.parametrize("law,nu", [("alpha_beta", 0.21), ("alpha_beta", -0.5), ("two_layer", 1 / 3)])
+@pytest.mark.parametrize("law,nu", LAWS)
 def test_forces_match_lammps(law, nu, tmp_path):
     m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}"))
     f_ref = ref_engine.initial_forces(m)
@@ -119,37 +124,53 @@ def test_two_layer_omega_max_bounds_finite_lattice():
     assert m.bond_types[0].k + 3 * m.bond_types[1].k == pytest.approx(np.sqrt(3) / 2 * 3e9 * 1e-3, rel=1e-12)
 
 
-@pytest.mark.parametrize("overrides,message", [
-    (("material.nu=0.5",), r"alpha-beta model in plane stress covers nu in \(-1, 0\.5\)"),
-    (("lattice.kind='cubic_fd'",), r"needs lattice\.kind = 'triangular'"),
+@pytest.mark.parametrize("law,overrides,message", [
+    ("alpha_beta", ("material.nu=0.4",), r"alpha-beta model in plane stress covers nu in \(-1, 0\.3333\]; for larger nu use "
+                                          r"interaction\.law = 'alpha_cross'"),
+    ("alpha_beta", ("material.nu=0.3", "lattice.plane='strain'"), r"plane strain covers nu in \(-1, 0\.25\]"),
+    ("alpha_beta", ("lattice.kind='cubic_fd'",), r"needs lattice\.kind = 'triangular'"),
+    ("alpha_cross", ("material.nu=0.2",), r"alpha-cross model in plane stress covers nu in \[0\.3333, 0\.7778\); for smaller"),
+    ("alpha_cross", ("material.nu=0.45", "lattice.plane='strain'"), r"plane strain covers nu in \[0\.25, 0\.4375\)"),
 ])
-def test_alpha_beta_nu_range(overrides, message):
+def test_nu_ranges(law, overrides, message):
     with pytest.raises(CaseError, match=message):
-        model("wave_2d_dynamic", "interaction.law='alpha_beta'", *overrides)
+        model("wave_2d_dynamic", f"interaction.law='{law}'", *overrides)
 
 
-@pytest.mark.parametrize("nu,plane", [(0.443, "stress"), (0.49, "stress"), (0.443, "strain")])
-def test_negative_angular_stiffness_lattice_is_stable(nu, plane):
-    """nu > 1/3 (plane stress) or 1/4 (plane strain) means beta < 0; the intact lattice is still
-    stable: its stiffness has exactly the three rigid-body zero modes, all else positive."""
+def test_alpha_cross_omega_max_bounds_finite_lattice():
+    """sqrt(6 (k + 4 K_ss) / m) bounds the lattice's highest mode from above (4 % here)."""
+    m = model("wave_2d_dynamic", "interaction.law='alpha_cross'", "material.nu=0.443",
+              "geometry.bodies.0.size=[0.02, 0.017]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
+    w = numerical_omega_max(m)
+    assert 0.93 * m.omega_max <= w <= m.omega_max * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("nu,plane", [(0.443, "stress"), (0.49, "stress"), (0.43, "strain")])
+def test_alpha_cross_damaged_lattice_is_stable(nu, plane):
+    """The stretch-stretch energy is positive definite in the bond stretches for K_ss < k / 4, so a
+    lattice with 40 % of its bonds (and the angles on them) removed at random has no negative
+    stiffness mode: the failure of negative angular springs (alpha-beta above nu = 1/3) cannot occur."""
     from hlpm_lammps.statics import hessian
 
-    m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", f"material.nu={nu}", f"lattice.plane='{plane}'",
+    m = model("wave_2d_dynamic", "interaction.law='alpha_cross'", f"material.nu={nu}", f"lattice.plane='{plane}'",
               "geometry.bodies.0.size=[0.02, 0.017]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
-    assert m.angle_types[0].beta < 0
-    K, _ = hessian(m)
+    assert 0 < m.angle_types[0].kss < 0.25 * m.bond_types[0].k
+    keep = np.random.default_rng(7).random(m.n_bonds) > 0.4
+    alive = {tuple(p) for p in m.bonds[keep].tolist()}
+    a, c, b = m.angles.T
+    on = np.array([(min(x, y), max(x, y)) in alive and (min(y, z), max(y, z)) in alive for x, y, z in zip(a, c, b)])
+    dm = dataclasses.replace(m, bonds=m.bonds[keep], bond_type=m.bond_type[keep], angles=m.angles[on],
+                             angle_type=m.angle_type[on])
+    K, _ = hessian(dm)
     w = np.linalg.eigvalsh(K.toarray())
-    scale = w.max()
-    assert np.all(np.abs(w[:3]) < 1e-12 * scale)
-    assert w[3] > 1e-4 * scale
-    # the time step comes from the model's own spectrum here
-    assert m.omega_max == pytest.approx(np.sqrt(scale / m.mass), rel=1e-8)
+    assert w.min() > -1e-10 * w.max()
 
 
-def test_alpha_beta_breaking_identical_on_both_engines(tmp_path):
-    """Strip driven at 60 m/s with angular springs (nu = 0.21): same broken bonds, same surviving
-    angles (every angle that contained a broken bond is gone on both engines)."""
-    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21")
+@pytest.mark.parametrize("law,nu", [("alpha_beta", 0.21), ("alpha_cross", 0.443)])
+def test_three_body_breaking_identical_on_both_engines(law, nu, tmp_path):
+    """Strip driven at 60 m/s with three-body terms: same broken bonds, same surviving angles
+    (every angle that contained a broken bond is gone on both engines)."""
+    m = model("wave_2d_kinematic", f"interaction.law='{law}'", f"material.nu={nu}")
     r = get_engine("reference").run(m, tmp_path / "ref", progress=False)
     l = get_engine("lammps").run(m, tmp_path / "lmp", progress=False)
     br = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))

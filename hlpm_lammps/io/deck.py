@@ -157,6 +157,21 @@ def _impactor_commands(model):
     return "\n".join(lines) or "# (no impactor, no supports)"
 
 
+def _angle_lines(model):
+    """angle_style and coefficients: harmonic (K = beta / 2, theta0) or cross (kss, kbs0 = kbs1 = 0,
+    r0, r0, theta0)."""
+    if not model.angle_types:
+        return []
+    style = model.angle_types[0].style
+    lines = [f"angle_style     {style}"]
+    for t, at in enumerate(model.angle_types):
+        if style == "cross":
+            lines.append(f"angle_coeff     {t + 1} {_num(at.kss)} 0.0 0.0 {_num(at.r0)} {_num(at.r0)} {_num(at.theta0_deg)}")
+        else:
+            lines.append(f"angle_coeff     {t + 1} {_num(at.beta / 2.0)} {_num(at.theta0_deg)}")
+    return lines
+
+
 def comm_cutoff(model, skin):
     reach = max(bt.r_break if bt.r_break is not None else 1.5 * bt.r0 for bt in model.bond_types)
     # fix bond/break needs 1-3 neighbours as ghosts: two bond lengths, plus the skin
@@ -206,9 +221,7 @@ def render(model):
         boundary="s s p" if model.dimension == 2 else "s s s",
         bond_coeffs="\n".join(
             _bond_lines(model)
-            + (["angle_style     harmonic"] if model.angle_types else [])
-            + [f"angle_coeff     {t + 1} {_num(at.beta / 2.0)} {_num(at.theta0_deg)}"
-               for t, at in enumerate(model.angle_types)]
+            + _angle_lines(model)
             + _pair_lines(model)
         ),
         skin=_num(skin),
