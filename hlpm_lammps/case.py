@@ -222,11 +222,12 @@ class BodySpec:
     holes: tuple = ()
     notches: tuple = ()  # boxes [xlo, xhi, ylo, yhi] (m, absolute) cut out of the body
     random_holes: RandomHolesSpec | None = None
+    fill: str = "nodes"  # "nodes": sites on [0, size]; "cells": one lattice cell per site inside the box
 
     @classmethod
     def from_dict(cls, d, i):
         w = f"geometry.bodies.{i}"
-        _check_keys(d, {"name", "shape", "size", "origin", "holes", "notches", "random_holes"}, w)
+        _check_keys(d, {"name", "shape", "size", "origin", "holes", "notches", "random_holes", "fill"}, w)
         size = _vector(d, "size", w, n=(1, 2, 3))
         if size is None:
             raise CaseError(f"{w}.size is required (body extent [Lx, Ly, Lz], m)")
@@ -263,7 +264,7 @@ class BodySpec:
             random_holes = RandomHolesSpec(_num(rh, "area_fraction", rw, required=True, lo=0.0, hi=0.5), rmin, rmax,
                                            seed, _num(rh, "margin", rw, default=0.0, lo=0.0, hi=1e9))
         return cls(str(d.get("name", f"body{i}")), _choice(d, "shape", w, ("box",), "box"), size, origin,
-                   tuple(holes), tuple(notches), random_holes)
+                   tuple(holes), tuple(notches), random_holes, _choice(d, "fill", w, ("nodes", "cells"), "nodes"))
 
 
 @dataclass(frozen=True)
@@ -314,7 +315,13 @@ class ImpactorSpec:
     specimen by a penalty contact: a specimen particle closer than radius + r0/2 to the nose centre
     is pushed out along the line of centres with force k_c (radius + r0/2 - d), k_c =
     contact_stiffness x the lattice spring k; the impactor feels the opposite, so
-    M dV/dt = M g - RF.  (The paper's no-slip normal push-away is not implemented yet.)"""
+    M dV/dt = M g - RF.
+
+    contact = "penalty" (default): frictionless, the particles slide along the nose.  "no_slip":
+    the paper's reading (pushed out normal to the nose, no tangential motion relative to it): the
+    same normal push plus a tangential drag -gamma_t (I - n n)(v - V) on every particle in contact,
+    gamma_t = no_slip_damping x m omega_max, which removes the relative tangential velocity within
+    a few steps (LAMMPS ``pair_style dpd/ext/tstat`` at zero temperature)."""
 
     mass: float
     radius: float
@@ -322,11 +329,14 @@ class ImpactorSpec:
     velocity: tuple
     gravity: tuple = (0.0, -9.80, 0.0)
     contact_stiffness: float = 1.0
+    contact: str = "penalty"
+    no_slip_damping: float = 0.25
 
     @classmethod
     def from_dict(cls, d):
         w = "impactor"
-        _check_keys(d, {"mass", "radius", "position", "velocity", "gravity", "contact_stiffness"}, w)
+        _check_keys(d, {"mass", "radius", "position", "velocity", "gravity", "contact_stiffness", "contact",
+                        "no_slip_damping"}, w)
         pos = _vector(d, "position", w, n=(2, 3))
         vel = _vector(d, "velocity", w, n=(2, 3))
         if pos is None or vel is None:
@@ -334,7 +344,10 @@ class ImpactorSpec:
         pad = lambda v: tuple(v) + (0.0,) * (3 - len(v))  # noqa: E731
         g = _vector(d, "gravity", w, default=(0.0, -9.80, 0.0), n=(2, 3))
         return cls(_num(d, "mass", w, positive=True, required=True), _num(d, "radius", w, positive=True, required=True),
-                   pad(pos), pad(vel), pad(g), _num(d, "contact_stiffness", w, default=1.0, positive=True))
+                   pad(pos), pad(vel), pad(g), _num(d, "contact_stiffness", w, default=1.0, positive=True),
+                   _choice(d, "contact", w, ("penalty", "no_slip"), "penalty"),
+                   # gamma_t dt / m = no_slip_damping omega_max dt <= 2 no_slip_damping: stable below 1
+                   _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=0.5))
 
 
 @dataclass(frozen=True)

@@ -23,27 +23,38 @@ def _axis(length, step, offset=0.0):
     return offset + step * np.arange(max(n, 0))
 
 
-def sites(kind, r0, size):
+def _cells(length, step, offset=0.0):
+    """Centres of the cells of width step that fit in [0, length], the first at step / 2 + offset."""
+    return _axis(length - step, step, offset) + 0.5 * step
+
+
+def sites(kind, r0, size, fill="nodes"):
     """Lattice sites filling a box [0, size] (m); returns an (n, 3) array.
 
     chain: along x.  triangular: rows along x spaced sqrt(3)/2 r0 in y, odd rows shifted by r0/2
     (sites beyond the box are dropped).  cubic_fd: simple cubic, spacing r0.
+
+    fill "nodes": sites from 0 to size (the first and last on the faces), so a side of length L
+    holds L / spacing + 1 sites and the lumped masses stand for a body half a spacing larger on
+    every face.  fill "cells": each site is the centre of its cell (inset half a spacing), so a side
+    of length L holds L / spacing sites and mass and stiffness are those of the box itself.
     """
     lx, ly, lz = size
+    axis = _axis if fill == "nodes" else _cells
     if kind == "chain":
-        x = _axis(lx, r0)
+        x = axis(lx, r0)
         return np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
     if kind == "triangular":
         dy = SQRT3 / 2.0 * r0
-        rows = _axis(ly, dy)
+        rows = axis(ly, dy)
         j = np.arange(rows.size)
-        even, odd = _axis(lx, r0), _axis(lx, r0, 0.5 * r0)
+        even, odd = axis(lx, r0), axis(lx, r0, 0.5 * r0)
         counts = np.where(j % 2 == 0, even.size, odd.size)
         x = np.concatenate([even if jj % 2 == 0 else odd for jj in j]) if rows.size else np.zeros(0)
         y = np.repeat(rows, counts)
         return np.column_stack([x, y, np.zeros_like(x)])
     if kind == "cubic_fd":
-        gx, gy, gz = _axis(lx, r0), _axis(ly, r0), _axis(lz, r0)
+        gx, gy, gz = axis(lx, r0), axis(ly, r0), axis(lz, r0)
         X, Y, Z = np.meshgrid(gx, gy, gz, indexing="ij")
         return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
     raise ValueError(kind)
@@ -96,7 +107,7 @@ def inside(body, points):
 
 
 def body_sites(kind, r0, body):
-    pts = sites(kind, r0, body.size) + np.asarray(body.origin)
+    pts = sites(kind, r0, body.size, body.fill) + np.asarray(body.origin)
     return pts[inside(body, pts)]
 
 

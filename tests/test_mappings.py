@@ -2,6 +2,7 @@
 
 import itertools
 import math
+import types
 
 import numpy as np
 import pytest
@@ -146,3 +147,30 @@ def test_triangular_finite_lattice_omega_below_bound():
     w = math.sqrt(lam / m.mass)
     assert w <= m.omega_max * (1 + 1e-9)
     assert w >= 0.97 * m.omega_max
+
+
+@pytest.mark.parametrize("kind,size", [("cubic_fd", (0.010, 0.006, 0.004)), ("triangular", (0.010, 0.0052, 0.0)),
+                                       ("chain", (0.010, 0.0, 0.0))])
+def test_cells_fill_carries_the_box_mass(kind, size):
+    """fill = "cells": a box of whole cells holds exactly its own mass (nodes: half a cell more on
+    every face), and every site lies half a spacing inside the box."""
+    from hlpm_lammps import lattice, potentials
+    from hlpm_lammps.case import BodySpec, LatticeSpec
+
+    r0 = 1e-3
+    spec = LatticeSpec.from_dict({"kind": kind, "r0": r0, "thickness": 1e-3})
+    dy = np.sqrt(3) / 2 * r0
+    if kind == "triangular":
+        size = (size[0], 6 * dy, 0.0)  # 6 rows of cells
+    body = BodySpec.from_dict({"name": "b", "size": list(size[: spec.dimension if kind != "chain" else 1]),
+                               "fill": "cells"}, 0)
+    pts = lattice.body_sites(kind, r0, body)
+    mass = len(pts) * potentials.particle_mass(types.SimpleNamespace(rho=1000.0), spec)
+    volume = size[0] * (spec.area if kind == "chain" else size[1] * (size[2] if kind == "cubic_fd" else 1e-3))
+    # triangular: odd rows hold one site less (the half-cell overhang at the row ends)
+    expected = volume * 1000.0 * (1 - 0.5 / 10 if kind == "triangular" else 1.0)
+    assert mass == pytest.approx(expected, rel=1e-9)
+    lo = pts.min(axis=0)[:spec.dimension if kind != "chain" else 1]
+    assert lo[0] == pytest.approx(0.5 * r0)
+    nodes = lattice.body_sites(kind, r0, BodySpec.from_dict({"name": "b", "size": list(body.size), "fill": "nodes"}, 0))
+    assert len(nodes) > len(pts)
