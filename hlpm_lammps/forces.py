@@ -234,6 +234,9 @@ class ImpactorForces:
     """Penalty contact of a rigid particle (impactor or support) with the specimen: a specimen
     particle closer than r_cut to its centre is pushed away along the line of centres,
     E = K (r_cut - d)^2, K = k_c / 2 (LAMMPS ``pair_coeff 1 2`` of ``harmonic/cut``).
+    No-slip impactor (gamma_t > 0): each of those particles also feels the tangential drag
+    -gamma_t (I - n n)(v_i - V), the impactor the opposite (LAMMPS ``dpd/ext/tstat`` at T = 0 with
+    gamma_parallel = 0 and weight exponent 0, evaluated with the half-step velocities).
     Candidates within r_cut + skin are refreshed when anything moved more than skin/2."""
 
     def __init__(self, model, n_all, index, rigid):
@@ -242,10 +245,11 @@ class ImpactorForces:
         self.n = n_all
         self.K = rigid.k / 2.0
         self.rc = rigid.r_cut
+        self.gamma_t = getattr(rigid, "gamma_t", 0.0)
         self.skin = 0.3 * model.case.lattice.r0
         self.x_built = None
 
-    def compute(self, x, f):
+    def compute(self, x, f, v=None):
         if _stale(x, self.x_built, self.skin):
             d = x[: self.n_specimen] - x[self.p]
             self.cand = np.flatnonzero(np.sum(d * d, axis=1) < (self.rc + self.skin) ** 2)
@@ -257,6 +261,10 @@ class ImpactorForces:
         on, fi, energy = _repel(d, rsq, self.K, self.rc)
         if not np.any(on):
             return 0.0
+        if self.gamma_t > 0.0:
+            dn = d[on] / np.sqrt(rsq[on])[:, None]
+            dv = v[self.cand[on]] - v[self.p]
+            fi = fi - self.gamma_t * (dv - dn * np.sum(dn * dv, axis=1)[:, None])
         f[self.cand[on]] += fi
         f[self.p] -= fi.sum(axis=0)
         return energy
@@ -276,14 +284,16 @@ class ForceField:
                 kernel.n = self.n  # forces on every particle, the impactor included
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
 
-    def compute(self, x):
+    def compute(self, x, v=None):
+        """Forces (N) and potential energy (J) at positions x; v (the half-step velocities, as
+        LAMMPS' force pass sees them) only matters for a no-slip impactor."""
         f = np.zeros((self.n, 3))
         pe = self.bonds.compute(x, f)
         pe += self.angles.compute(x, f)
         if self.contact is not None:
             pe += self.contact.compute(x, f)
         for kernel in self.rigid:
-            pe += kernel.compute(x, f)
+            pe += kernel.compute(x, f, v)
         return f, pe
 
     def break_bonds(self, x):

@@ -7,8 +7,11 @@ PRESETS = {
     "wave_polymer": dict(E=3.0e9, nu=1.0 / 3.0, rho=1140.0, sigma_ts=60.0e6, eps_max=0.02),
     # paper Section 3.2.1 (nu is not given: 1/3, the value the alpha lattice carries)
     "nylon66": dict(E=3.0e9, nu=1.0 / 3.0, rho=1140.0, sigma_ts=60.0e6),
-    # paper Section 3.2.2: sigma_TS reported as 25.6-51.2 MPa; the preset takes the midpoint
-    "vinyl_ester": dict(E=2.56e9, nu=1.0 / 3.0, rho=1050.0, sigma_ts=38.4e6),
+    # paper Section 3.2.2: sigma_TS reported as 25.6-51.2 MPa; the preset takes the upper end, the
+    # value nearest the neat resin's handbook tensile strength (~70-90 MPa for bisphenol-A epoxy
+    # vinyl esters, above the whole range) and the side impact strain rates (10-100 /s) move a
+    # glassy thermoset's strength to; the range's midpoint 38.4 MPa is reported as the sensitivity
+    "vinyl_ester": dict(E=2.56e9, nu=1.0 / 3.0, rho=1050.0, sigma_ts=51.2e6),
     # paper Section 3.1
     "epoxy": dict(E=3.26e9, nu=1.0 / 3.0, rho=1100.0, sigma_ts=62.86e6),
     # paper Section 4.2 (flyer and target); eps_max defaults to sigma_ts/E, see CASES.md

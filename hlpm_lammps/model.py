@@ -3,6 +3,7 @@
 Never imports lammps and never touches files.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -69,6 +70,7 @@ class Impactor:
     gravity: np.ndarray  # (3,) m/s^2
     k: float  # N/m, contact stiffness
     r_cut: float  # m, nose radius + r0 / 2
+    gamma_t: float = 0.0  # N s/m, tangential drag of the no-slip contact (0: frictionless penalty)
 
 
 @dataclass(frozen=True)
@@ -280,6 +282,8 @@ def build_model(case):
         omega = math.sqrt(omega**2 + model.impactor.k * (1.0 / m + 1.0 / model.impactor.mass))
     for sup in model.supports:
         omega = math.sqrt(omega**2 + sup.k / m)
+    if model.impactor is not None and case.impactor.contact == "no_slip":
+        model.impactor = dataclasses.replace(model.impactor, gamma_t=case.impactor.no_slip_damping * m * omega)
     dt_stable = potentials.stable_dt(omega)
     proto = case.protocol
     if proto.dt is not None:

@@ -62,6 +62,28 @@ def test_impactor_on_a_spring_supported_particle(engine, tmp_path):
     assert (on[-1] - on[0] + 1) * m.dt == pytest.approx(math.pi * math.sqrt(M / ks), rel=0.01)
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("contact", ["penalty", "no_slip"])
+def test_no_slip_contact_drags_the_particle_along(engine, contact, tmp_path):
+    """The spring-supported particle (free across the spring) hit by an impactor that also moves
+    sideways at 0.05 m/s: no-slip contact locks the particle to the nose's sideways motion, so it
+    leaves with the nose's 0.05 m/s; the frictionless penalty contact only pushes along the line of
+    centres, away from the nose's centre, and squeezes the particle out the other way."""
+    mass = 1140.0 * 1e-6 * 1e-3
+    M = 2000 * mass
+    m = model("wave_1d_dynamic", "geometry.bodies.0.size=[0.001]", 'loads=[{kind="fixed", where="left"}]',
+              "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
+              f"impactor={{mass={M}, radius=0.002, position=[0.00351, 0.0], velocity=[-0.1, 0.05], gravity=[0.0, 0.0],"
+              f" contact='{contact}'}}", "protocol.duration=1.5e-4", "outputs.dump_every=1000")
+    assert (m.impactor.gamma_t > 0) == (contact == "no_slip")
+    res = get_engine(engine).run(m, tmp_path, progress=False)
+    vy = res.velocities[1, 1]
+    if contact == "no_slip":
+        assert vy == pytest.approx(0.05, rel=0.02)
+    else:
+        assert vy < -0.05
+
+
 def _beam(*extra):
     return case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
                 'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
@@ -89,9 +111,10 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     assert abs(px) < 1e-9 * c.impactor.mass * 5.0
 
 
-def test_beam_impact_same_on_both_engines(tmp_path):
+@pytest.mark.parametrize("contact", ["penalty", "no_slip"])
+def test_beam_impact_same_on_both_engines(contact, tmp_path):
     """RF(t) agrees to 1e-6 of its peak before the first break; identical broken-bond sets."""
-    c = _beam("impactor.velocity=[0.0, -40.0]")
+    c = _beam("impactor.velocity=[0.0, -40.0]", f"impactor.contact='{contact}'")
     out = {}
     for e in ENGINES:
         s, res = run_case(c, e, tmp_path / e, progress=False)
@@ -134,7 +157,7 @@ def test_clamp_outside_circle():
     m = model("vinylester_punch_shear", "lattice.r0=5.0e-3")
     clamp = m.loads[0]
     r = np.hypot(m.positions[clamp.index, 0] - 0.0508, m.positions[clamp.index, 1] - 0.0508)
-    assert r.min() > 0.0381 and np.all(m.positions[clamp.index, 2] == 0.0)
+    assert r.min() > 0.0381 and np.all(m.positions[clamp.index, 2] == m.positions[:, 2].min())
     assert m.impactor is not None and m.dimension == 3
 
 

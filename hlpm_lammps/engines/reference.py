@@ -64,8 +64,8 @@ def _masses(model):
 
 def initial_forces(model):
     """Forces (n, 3) N on every particle at the model's positions, loads applied, as at step 0."""
-    fext, fixed, _ = _load_arrays(model)
-    f, _ = ForceField(model).compute(_all_positions(model))
+    fext, fixed, v = _load_arrays(model)
+    f, _ = ForceField(model).compute(_all_positions(model), v)
     f += fext
     f[fixed] = 0.0
     return f
@@ -99,8 +99,8 @@ def run(model, outdir, progress=True, **_):
     dump = open(outdir / "dump.lammpstrj", "w")
     bounds = "ss ss pp" if model.dimension == 2 else "ss ss ss"
 
-    def forces(x):
-        f, pe = field.compute(x)
+    def forces(x, v):
+        f, pe = field.compute(x, v)
         f += fext
         sums = {}
         for i, load in enumerate(model.loads):
@@ -140,7 +140,7 @@ def run(model, outdir, progress=True, **_):
         write_dump_frame(dump, step, box, cols, bounds)
 
     t0 = time.perf_counter()
-    f, pe, sums = forces(x)
+    f, pe, sums = forces(x, v)
     record(0, f, pe, sums)
     write_frame(0)
     bar = tqdm(total=model.n_steps, desc=f"reference {case.name}", unit="step", disable=not progress, mininterval=1.0)
@@ -152,7 +152,7 @@ def run(model, outdir, progress=True, **_):
             if len(br):
                 n_broken += len(br)
                 broken_log.append(np.column_stack([np.full(len(br), step), br + 1]))
-        f, pe, sums = forces(x)
+        f, pe, sums = forces(x, v)
         v += dtfm * f
         if step % series_every == 0:
             record(step, f, pe, sums)

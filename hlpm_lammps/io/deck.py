@@ -99,21 +99,35 @@ def write_tables(model, path):
             bt.table.write(fh, f"BOND{t + 1}")
 
 
+def no_slip(model):
+    return model.impactor is not None and model.impactor.gamma_t > 0.0
+
+
 def _pair_lines(model):
     """Post-fracture contact (type 1-1) and the rigid particles' contacts (1-2, 1-3, ...), all
-    ``pair_style harmonic/cut``; rigid particles do not touch each other."""
+    ``pair_style harmonic/cut``; rigid particles do not touch each other.  A no-slip impactor adds
+    its tangential drag as ``dpd/ext/tstat`` at zero temperature on the 1-2 pair (hybrid/overlay)."""
     lines = []
     rigid = model.rigid
     if model.contact is None and not rigid:
         return lines
     r0 = model.case.lattice.r0
+    drag = no_slip(model)
+    hc = "harmonic/cut " if drag else ""
     lines.append("# contact: unbonded pairs closer than the cut-off repel, E = K (rc - r)^2 (bonded pairs excluded)")
-    lines.append("pair_style      harmonic/cut")
-    lines.append(f"pair_coeff      * * 0.0 {_num(r0)}")
+    if drag:
+        imp = model.impactor
+        lines.append("# no-slip impactor: tangential drag -gamma_t (I - n n) dv within the contact cut-off (T = 0: no noise)")
+        lines.append(f"pair_style      hybrid/overlay harmonic/cut dpd/ext/tstat 0.0 0.0 {_num(imp.r_cut)} 4928459")
+    else:
+        lines.append("pair_style      harmonic/cut")
+    lines.append(f"pair_coeff      * * {hc}0.0 {_num(r0)}")
     if model.contact is not None:
-        lines.append(f"pair_coeff      1 1 {_num(model.contact.k / 2.0)} {_num(model.contact.r_cut)}")
+        lines.append(f"pair_coeff      1 1 {hc}{_num(model.contact.k / 2.0)} {_num(model.contact.r_cut)}")
     for t, r in enumerate(rigid):
-        lines.append(f"pair_coeff      1 {t + 2} {_num(r.k / 2.0)} {_num(r.r_cut)}")
+        lines.append(f"pair_coeff      1 {t + 2} {hc}{_num(r.k / 2.0)} {_num(r.r_cut)}")
+    if drag:
+        lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {_num(model.impactor.gamma_t)} 0.0 0.0 {_num(model.impactor.r_cut)}")
     if model.contact is None:
         lines.append("neigh_modify    exclude type 1 1")
     lines.append("special_bonds   lj 0 1 1")
@@ -225,7 +239,7 @@ def render(model):
             + _pair_lines(model)
         ),
         skin=_num(skin),
-        comm_cutoff=_num(comm_cutoff(model, skin)),
+        comm_cutoff=_num(comm_cutoff(model, skin)) + (" vel yes" if no_slip(model) else ""),
         dt=_num(model.dt),
         groups="\n".join(groups) or "# (none)",
         load_commands="\n".join(loads) or "# (none)",
