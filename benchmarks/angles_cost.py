@@ -1,5 +1,6 @@
-"""Cost of angular springs: raw ``lmp -in`` throughput of an alpha-beta breaking lattice of ~1e5
-particles against the alpha lattice of the same size (same deck otherwise).
+"""Cost of three-body terms: raw ``lmp -in`` throughput of an alpha-beta (angle_style harmonic) and
+an alpha-cross (angle_style cross) breaking lattice of ~1e5 particles against the alpha lattice
+of the same size (same deck otherwise).
 
 Usage: python benchmarks/angles_cost.py [--steps N]     Last line: one JSON object.
 """
@@ -49,13 +50,14 @@ def main():
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="hlpm-angles-"))
     out = {}
-    for law, nu in (("alpha", 1 / 3), ("alpha_beta", 0.21)):
+    for law, nu in (("alpha", 1 / 3), ("alpha_beta", 0.21), ("alpha_cross", 0.443)):
         m, d = deck(work, law, nu, args.steps)
         t = timed(d)
         out[law] = {"particles": m.n_particles, "bonds": m.n_bonds, "angles": m.n_angles, "wall_s": t,
                     "atom_steps_per_s": m.n_particles * args.steps / t}
         print(f"{law}: {m.n_particles} particles, {m.n_angles} angles, {t:.2f} s", file=sys.stderr)
-    out["alpha_beta_over_alpha_throughput"] = out["alpha_beta"]["atom_steps_per_s"] / out["alpha"]["atom_steps_per_s"]
+    for law in ("alpha_beta", "alpha_cross"):
+        out[f"{law}_over_alpha_throughput"] = out[law]["atom_steps_per_s"] / out["alpha"]["atom_steps_per_s"]
     print(json.dumps(out))
 
 

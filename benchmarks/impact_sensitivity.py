@@ -21,7 +21,8 @@ VARIANTS = [
     ("span 8.89 cm (-12.5 %)", ["supports.0.center=[0.01905, -0.00525]", "supports.1.center=[0.10795, -0.00525]"]),
     ("nose radius x 2", ["impactor.radius=0.0127", "impactor.position=[0.0635, 0.02635]"]),
     ("contact stiffness x 0.25", ["impactor.contact_stiffness=0.25"]),
-    ("strength x 0.8", ["material.eps_max=0.016"]),
+    ("no-slip contact", ["impactor.contact='no_slip'"]),
+    ("strength x 0.8", "strength"),
     ("lattice r0 x 0.8", ["lattice.r0=4.0e-4", "supports.0.center=[0.0127, -0.0052]", "supports.1.center=[0.1143, -0.0052]"]),
 ]
 KEYS = ("time_of_peak_s", "deflection_at_peak_m", "impact_energy_J", "peak_load_N")
@@ -33,8 +34,11 @@ def main():
     args = ap.parse_args()
     path = resources.files("hlpm_lammps.cases").joinpath(f"{args.case}.toml")
     work = Path(tempfile.mkdtemp(prefix="hlpm-sens-"))
+    eps = load_case(str(path)).material.material().failure_strain
     out = {}
     for i, (label, sets) in enumerate(VARIANTS):
+        if sets == "strength":
+            sets = [f"material.eps_max={0.8 * eps!r}"]
         s, _ = run_case(load_case(str(path), sets + ["outputs.images=false"]), "lammps", work / str(i), progress=False)
         out[label] = {k: s["metrics"].get(k) for k in KEYS}
         print(label, " ".join(f"{k}={out[label][k]:.4g}" for k in KEYS), file=sys.stderr)

@@ -213,6 +213,29 @@ def _omega_max(model, spec, ks, angle):
     raise ValueError(law)
 
 
+def _impact_axis(imp):
+    """Unit vector along which the impactor travels: gravity, or its launch velocity without it."""
+    g = np.asarray(imp.gravity, float)
+    axis = g if np.linalg.norm(g) > 0 else np.asarray(imp.velocity, float)
+    return axis / np.linalg.norm(axis)
+
+
+def _deflection_probe(model):
+    """Probe "specimen_deflection": the particle of the specimen's far face (the layer farthest
+    along the impact axis) nearest to the axis through the nose centre: the mid-span bottom of a
+    beam, the back-face centre of a plate."""
+    from .loads import Probe
+
+    down = _impact_axis(model.impactor)
+    x = model.positions
+    depth = x @ down
+    far = np.flatnonzero(depth >= depth.max() - 0.25 * model.case.lattice.r0)
+    rel = x[far] - model.impactor.position
+    off = rel - np.outer(rel @ down, down)
+    j = int(far[np.argmin(np.einsum("ij,ij->i", off, off))])
+    return Probe("specimen_deflection", j, x[j].copy())
+
+
 def build_model(case):
     """Build the :class:`Model` of a validated case (vectorised; ~seconds for 1e6 particles)."""
     material = case.material.material()
@@ -274,6 +297,7 @@ def build_model(case):
         imp = case.impactor
         model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
                                   np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0], imp.radius + 0.5 * spec.r0)
+        model.probes = model.probes + [_deflection_probe(model)]
     model.supports = [Support(np.asarray(sp.center, float), sp.contact_stiffness * ks[0], sp.radius + 0.5 * spec.r0, m)
                       for sp in case.supports]
     omega = _omega_max(model, spec, ks, angle)

@@ -109,6 +109,18 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     m = build_model(c)
     px = m.mass * res.velocities[:, 0].sum() + c.impactor.mass * res.extra["impactor_velocity"][0]
     assert abs(px) < 1e-9 * c.impactor.mass * 5.0
+    # mid-span deflection of the beam's bottom (the particle under the nose): it follows the
+    # impactor, less the local indentation, and springs back
+    import h5py
+
+    with h5py.File(tmp_path / engine / "results.h5") as h5:
+        w = h5["impactor/specimen_deflection_m"][:]
+        travel = -h5["impactor/displacement_m"][:, 1]
+        pid = h5["impactor/specimen_deflection_m"].attrs["particle_id"]
+    assert m.positions[pid - 1, 1] == m.positions[:, 1].min()
+    assert abs(m.positions[pid - 1, 0] - c.impactor.position[0]) <= 0.5 * c.lattice.r0 + 1e-12
+    k = int(np.argmax(w))
+    assert 0.2 * travel[k] < w[k] < travel[k]
 
 
 @pytest.mark.parametrize("contact", ["penalty", "no_slip"])
