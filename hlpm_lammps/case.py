@@ -321,7 +321,9 @@ class ImpactorSpec:
     the paper's reading (pushed out normal to the nose, no tangential motion relative to it): the
     same normal push plus a tangential drag -gamma_t (I - n n)(v - V) on every particle in contact,
     gamma_t = no_slip_damping x m omega_max, which removes the relative tangential velocity within
-    a few steps (LAMMPS ``pair_style dpd/ext/tstat`` at zero temperature)."""
+    a few steps (LAMMPS ``pair_style dpd/ext/tstat`` at zero temperature); the stability limit
+    becomes (sqrt(eta^2 + 4) - eta) / omega_max, eta = no_slip_damping (1.78 / omega_max at 0.25).
+    The energy the drag dissipates is part of impact_energy_J (energy the specimen absorbed)."""
 
     mass: float
     radius: float
@@ -346,8 +348,7 @@ class ImpactorSpec:
         return cls(_num(d, "mass", w, positive=True, required=True), _num(d, "radius", w, positive=True, required=True),
                    pad(pos), pad(vel), pad(g), _num(d, "contact_stiffness", w, default=1.0, positive=True),
                    _choice(d, "contact", w, ("penalty", "no_slip"), "penalty"),
-                   # gamma_t dt / m = no_slip_damping omega_max dt <= 2 no_slip_damping: stable below 1
-                   _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=0.5))
+                   _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=1.0))
 
 
 @dataclass(frozen=True)

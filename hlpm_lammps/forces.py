@@ -261,7 +261,7 @@ class ImpactorForces:
         on, fi, energy = _repel(d, rsq, self.K, self.rc)
         if not np.any(on):
             return 0.0
-        if self.gamma_t > 0.0:
+        if self.gamma_t > 0.0 and v is not None:  # v None: statics (no motion, no drag)
             dn = d[on] / np.sqrt(rsq[on])[:, None]
             dv = v[self.cand[on]] - v[self.p]
             fi = fi - self.gamma_t * (dv - dn * np.sum(dn * dv, axis=1)[:, None])

@@ -37,7 +37,8 @@ def sites(kind, r0, size, fill="nodes"):
     fill "nodes": sites from 0 to size (the first and last on the faces), so a side of length L
     holds L / spacing + 1 sites and the lumped masses stand for a body half a spacing larger on
     every face.  fill "cells": each site is the centre of its cell (inset half a spacing), so a side
-    of length L holds L / spacing sites and mass and stiffness are those of the box itself.
+    of length L holds L / spacing sites: chain and cubic_fd carry the box's own mass; in the
+    triangular lattice the odd rows, shifted by r0/2, hold one cell less than a whole row.
     """
     lx, ly, lz = size
     axis = _axis if fill == "nodes" else _cells

@@ -10,7 +10,9 @@ PRESETS = {
     # paper Section 3.2.2: sigma_TS reported as 25.6-51.2 MPa; the preset takes the upper end, the
     # value nearest the neat resin's handbook tensile strength (~70-90 MPa for bisphenol-A epoxy
     # vinyl esters, above the whole range) and the side impact strain rates (10-100 /s) move a
-    # glassy thermoset's strength to; the range's midpoint 38.4 MPa is reported as the sensitivity
+    # glassy thermoset's strength to.  A choice, not a measurement, and one that lands nearer the
+    # experiment: benchmarks/impact_sensitivity.py varies it (x 0.8), and the closing notes keep
+    # the midpoint's (38.4 MPa) readings
     "vinyl_ester": dict(E=2.56e9, nu=1.0 / 3.0, rho=1050.0, sigma_ts=51.2e6),
     # paper Section 3.1
     "epoxy": dict(E=3.26e9, nu=1.0 / 3.0, rho=1100.0, sigma_ts=62.86e6),

@@ -213,10 +213,10 @@ def _omega_max(model, spec, ks, angle):
     raise ValueError(law)
 
 
-def _impact_axis(imp):
+def impact_axis(gravity, velocity):
     """Unit vector along which the impactor travels: gravity, or its launch velocity without it."""
-    g = np.asarray(imp.gravity, float)
-    axis = g if np.linalg.norm(g) > 0 else np.asarray(imp.velocity, float)
+    g = np.asarray(gravity, float)
+    axis = g if np.linalg.norm(g) > 0 else np.asarray(velocity, float)
     return axis / np.linalg.norm(axis)
 
 
@@ -226,7 +226,7 @@ def _deflection_probe(model):
     beam, the back-face centre of a plate."""
     from .loads import Probe
 
-    down = _impact_axis(model.impactor)
+    down = impact_axis(model.impactor.gravity, model.impactor.velocity)
     x = model.positions
     depth = x @ down
     far = np.flatnonzero(depth >= depth.max() - 0.25 * model.case.lattice.r0)
@@ -306,9 +306,13 @@ def build_model(case):
         omega = math.sqrt(omega**2 + model.impactor.k * (1.0 / m + 1.0 / model.impactor.mass))
     for sup in model.supports:
         omega = math.sqrt(omega**2 + sup.k / m)
-    if model.impactor is not None and case.impactor.contact == "no_slip":
-        model.impactor = dataclasses.replace(model.impactor, gamma_t=case.impactor.no_slip_damping * m * omega)
     dt_stable = potentials.stable_dt(omega)
+    if model.impactor is not None and case.impactor.contact == "no_slip":
+        eta = case.impactor.no_slip_damping
+        model.impactor = dataclasses.replace(model.impactor, gamma_t=eta * m * omega)
+        # drag eta omega on a mode of frequency omega, taken at the half-step velocity: velocity
+        # Verlet is stable for (omega dt)^2 + 2 eta omega dt < 4
+        dt_stable = (math.sqrt(eta * eta + 4.0) - eta) / omega
     proto = case.protocol
     if proto.dt is not None:
         if proto.dt > dt_stable:

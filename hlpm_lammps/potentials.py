@@ -102,19 +102,24 @@ def alpha_cross_constants(material, lattice):
 
     Stability, damaged or not: the energy is a quadratic form (1/2) s^T (k I + K_ss A) s of the
     bond stretches s, A the bond-adjacency matrix of the angles (each bond is in at most 4 angles,
-    so |eigenvalues of A| <= 4).  For 0 <= c < 1/4 it is positive definite whatever bonds have
-    broken: the lattice is exactly as stable as its springs alone.  That caps nu below 7/9 (plane
-    stress) and 7/16 (plane strain); larger nu is an error.
+    so |eigenvalues of A| <= 4).  For 0 <= c < 1/4 its eigenvalues are >= (1 - 4 c) k > 0 whatever
+    bonds have broken, so at rest the lattice is at least (1 - 4 c) as stiff as its springs alone
+    in every deformation the springs resist (no angle can go soft the way a negative angular
+    spring does; under load K_ss s adds geometric terms as any stressed spring does).  c < 1/4 caps
+    nu below 7/16 in plane strain (plane stress: 7/9, beyond the material's 0.5); no law here
+    covers plane strain nu in [7/16, 1/2), an error.
     """
     if lattice.kind != "triangular":
         raise CaseError(f"interaction.law = 'alpha_cross' needs lattice.kind = 'triangular', not {lattice.kind!r}")
     E, nu, h = material.E, material.nu, lattice.thickness
     stress = lattice.plane == "stress"
     lo = 1.0 / 3.0 if stress else 0.25
-    hi = (1 + 10 * CROSS_MAX) / (3 + 6 * CROSS_MAX) if stress else (1 + 10 * CROSS_MAX) / (4 + 16 * CROSS_MAX)
+    hi = 0.5 if stress else (1 + 10 * CROSS_MAX) / (4 + 16 * CROSS_MAX)
     if not lo - 1e-12 <= nu < hi:
+        hint = ("; for smaller nu use interaction.law = 'alpha_beta'" if nu < lo else
+                "; no lattice law here covers it (the stretch-stretch energy would stop being positive definite)")
         raise CaseError(f"material.nu = {nu:g}: the alpha-cross model in plane {lattice.plane} covers nu in "
-                        f"[{lo:.4g}, {hi:.4g})" + ("; for smaller nu use interaction.law = 'alpha_beta'" if nu < lo else ""))
+                        f"[{lo:.4g}, {hi:.4g})" + hint)
     if stress:
         c = max((3 * nu - 1) / (10 - 6 * nu), 0.0)
         k = E * h * (3 + 6 * c) / (SQRT3 * (1 - 2 * c) * (2 + 8 * c))

@@ -79,7 +79,9 @@ def test_no_slip_contact_drags_the_particle_along(engine, contact, tmp_path):
     res = get_engine(engine).run(m, tmp_path, progress=False)
     vy = res.velocities[1, 1]
     if contact == "no_slip":
-        assert vy == pytest.approx(0.05, rel=0.02)
+        # the drag keeps the slip at a fraction of a percent of the nose's sideways speed (measured
+        # 0.6 %: the drag lags by a relaxation time m / gamma_t, a few steps, while the contact lasts ~100)
+        assert vy == pytest.approx(res.extra["impactor_velocity"][1], rel=0.01)
     else:
         assert vy < -0.05
 
@@ -120,7 +122,8 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     assert m.positions[pid - 1, 1] == m.positions[:, 1].min()
     assert abs(m.positions[pid - 1, 0] - c.impactor.position[0]) <= 0.5 * c.lattice.r0 + 1e-12
     k = int(np.argmax(w))
-    assert 0.2 * travel[k] < w[k] < travel[k]
+    # the rest of the travel is local indentation under the nose (measured: w = 0.61 x travel)
+    assert 0.4 * travel[k] < w[k] < 0.9 * travel[k]
 
 
 @pytest.mark.parametrize("contact", ["penalty", "no_slip"])

@@ -46,6 +46,10 @@ def test_calibration(law, nu, plane):
     assert r["rows"] >= 21
     assert abs(r["E_rel_error"]) < 0.02
     assert abs(r["nu_error"]) < 0.005
+    if law in ("alpha", "alpha_cross"):
+        # the 61-row strip's free edges soften it by O(1/rows): measured 0.08 % and 0.0003 here, so
+        # a mapping error of a few tenths of a percent would show
+        assert abs(r["E_rel_error"]) < 0.003 and abs(r["nu_error"]) < 0.001
 
 
 def test_calibrate_cli_last_line_json():
@@ -129,8 +133,8 @@ def test_two_layer_omega_max_bounds_finite_lattice():
                                           r"interaction\.law = 'alpha_cross'"),
     ("alpha_beta", ("material.nu=0.3", "lattice.plane='strain'"), r"plane strain covers nu in \(-1, 0\.25\]"),
     ("alpha_beta", ("lattice.kind='cubic_fd'",), r"needs lattice\.kind = 'triangular'"),
-    ("alpha_cross", ("material.nu=0.2",), r"alpha-cross model in plane stress covers nu in \[0\.3333, 0\.7778\); for smaller"),
-    ("alpha_cross", ("material.nu=0.45", "lattice.plane='strain'"), r"plane strain covers nu in \[0\.25, 0\.4375\)"),
+    ("alpha_cross", ("material.nu=0.2",), r"alpha-cross model in plane stress covers nu in \[0\.3333, 0\.5\); for smaller"),
+    ("alpha_cross", ("material.nu=0.45", "lattice.plane='strain'"), r"plane strain covers nu in \[0\.25, 0\.4375\); no lattice"),
 ])
 def test_nu_ranges(law, overrides, message):
     with pytest.raises(CaseError, match=message):
@@ -145,25 +149,61 @@ def test_alpha_cross_omega_max_bounds_finite_lattice():
     assert 0.93 * m.omega_max <= w <= m.omega_max * (1 + 1e-6)
 
 
-@pytest.mark.parametrize("nu,plane", [(0.443, "stress"), (0.49, "stress"), (0.43, "strain")])
-def test_alpha_cross_damaged_lattice_is_stable(nu, plane):
-    """The stretch-stretch energy is positive definite in the bond stretches for K_ss < k / 4, so a
-    lattice with 40 % of its bonds (and the angles on them) removed at random has no negative
-    stiffness mode: the failure of negative angular springs (alpha-beta above nu = 1/3) cannot occur."""
-    from hlpm_lammps.statics import hessian
-
-    m = model("wave_2d_dynamic", "interaction.law='alpha_cross'", f"material.nu={nu}", f"lattice.plane='{plane}'",
-              "geometry.bodies.0.size=[0.02, 0.017]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
-    assert 0 < m.angle_types[0].kss < 0.25 * m.bond_types[0].k
-    keep = np.random.default_rng(7).random(m.n_bonds) > 0.4
+def _damaged(m, fraction=0.4, seed=7):
+    """The model with a random fraction of its bonds removed, and every angle on a removed bond."""
+    keep = np.random.default_rng(seed).random(m.n_bonds) > fraction
     alive = {tuple(p) for p in m.bonds[keep].tolist()}
     a, c, b = m.angles.T
     on = np.array([(min(x, y), max(x, y)) in alive and (min(y, z), max(y, z)) in alive for x, y, z in zip(a, c, b)])
-    dm = dataclasses.replace(m, bonds=m.bonds[keep], bond_type=m.bond_type[keep], angles=m.angles[on],
-                             angle_type=m.angle_type[on])
-    K, _ = hessian(dm)
-    w = np.linalg.eigvalsh(K.toarray())
-    assert w.min() > -1e-10 * w.max()
+    return dataclasses.replace(m, bonds=m.bonds[keep], bond_type=m.bond_type[keep], angles=m.angles[on],
+                               angle_type=m.angle_type[on])
+
+
+@pytest.mark.parametrize("nu,plane", [(0.443, "stress"), (0.49, "stress"), (0.43, "strain")])
+def test_alpha_cross_energy_is_positive_definite_when_damaged(nu, plane):
+    """The claim behind the route: on the damaged lattice (40 % of the bonds gone with their
+    angles) the stretch-stretch form k I + K_ss A of the surviving bonds has every eigenvalue
+    >= (1 - 4 c) k > 0, A the angles' bond adjacency."""
+    import scipy.sparse as sp
+
+    m = _damaged(model("wave_2d_dynamic", "interaction.law='alpha_cross'", f"material.nu={nu}",
+                       f"lattice.plane='{plane}'", "geometry.bodies.0.size=[0.02, 0.017]", "loads=[]",
+                       "outputs.probes=[]", "outputs.metrics=[]"))
+    k, kss = m.bond_types[0].k, m.angle_types[0].kss
+    assert 0 < kss < 0.25 * k
+    index = {tuple(p): i for i, p in enumerate(m.bonds.tolist())}
+    a, c, b = m.angles.T
+    i1 = [index[(min(x, y), max(x, y))] for x, y in zip(a, c)]
+    i2 = [index[(min(x, y), max(x, y))] for x, y in zip(c, b)]
+    A = sp.coo_matrix((np.ones(len(i1)), (i1, i2)), shape=(m.n_bonds,) * 2).toarray()
+    w = np.linalg.eigvalsh(k * np.eye(m.n_bonds) + kss * (A + A.T))
+    assert w.min() >= (1 - 4 * kss / k) * k * (1 - 1e-12)
+    assert w.min() < (1 - kss / k) * k  # the coupling is felt: the bound is not met trivially
+
+
+def test_damaged_lattice_negative_angular_springs_go_unstable_cross_does_not():
+    """Negative control: the same damage with the alpha-beta mapping pushed to nu = 0.443 (beta < 0,
+    the route tried first) leaves negative stiffness modes at rest; alpha-cross at 0.443 has none."""
+    from hlpm_lammps import potentials
+    from hlpm_lammps.model import AngleType
+    from hlpm_lammps.statics import hessian
+
+    base = ("geometry.bodies.0.size=[0.02, 0.017]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
+    m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=0.3333333333333333", *base)
+    mat = dataclasses.replace(m.case.material.material(), nu=0.443)
+    # the alpha-beta formulas at nu = 0.443 (the mapping refuses it now): k and a negative beta
+    k = mat.E * 1e-3 / (np.sqrt(3) * (1 - 0.443))
+    beta = np.sqrt(3) * (1 - 3 * 0.443) * mat.E * 1e-3 * 1e-6 / (18 * (1 - 0.443**2))
+    neg = dataclasses.replace(m, bond_types=[dataclasses.replace(m.bond_types[0], k=k)], angle_types=[AngleType(beta, 60.0)])
+    cross = model("wave_2d_dynamic", "interaction.law='alpha_cross'", "material.nu=0.443", *base)
+    lowest = {}
+    for name, mm in (("negative beta", neg), ("cross", cross)):
+        K, _ = hessian(_damaged(mm))
+        w = np.linalg.eigvalsh(K.toarray())
+        lowest[name] = w.min() / w.max()
+    assert lowest["negative beta"] < -1e-3
+    assert lowest["cross"] > -1e-10
+    assert potentials.alpha_cross_constants(mat, cross.case.lattice)[1] > 0
 
 
 @pytest.mark.parametrize("law,nu", [("alpha_beta", 0.21), ("alpha_cross", 0.443)])

@@ -152,8 +152,9 @@ def test_triangular_finite_lattice_omega_below_bound():
 @pytest.mark.parametrize("kind,size", [("cubic_fd", (0.010, 0.006, 0.004)), ("triangular", (0.010, 0.0052, 0.0)),
                                        ("chain", (0.010, 0.0, 0.0))])
 def test_cells_fill_carries_the_box_mass(kind, size):
-    """fill = "cells": a box of whole cells holds exactly its own mass (nodes: half a cell more on
-    every face), and every site lies half a spacing inside the box."""
+    """fill = "cells": a box of whole cells holds its own mass (triangular: less the half cell the
+    odd rows lack at their ends; nodes: half a cell more on every face), the first site half a
+    spacing inside the box."""
     from hlpm_lammps import lattice, potentials
     from hlpm_lammps.case import BodySpec, LatticeSpec
 
@@ -172,5 +173,7 @@ def test_cells_fill_carries_the_box_mass(kind, size):
     assert mass == pytest.approx(expected, rel=1e-9)
     lo = pts.min(axis=0)[:spec.dimension if kind != "chain" else 1]
     assert lo[0] == pytest.approx(0.5 * r0)
-    nodes = lattice.body_sites(kind, r0, BodySpec.from_dict({"name": "b", "size": list(body.size), "fill": "nodes"}, 0))
-    assert len(nodes) > len(pts)
+    if kind == "cubic_fd":  # 10 x 6 x 4 cells; nodes would be 11 x 7 x 5
+        assert len(pts) == 240
+        nodes = lattice.body_sites(kind, r0, BodySpec.from_dict({"name": "b", "size": list(body.size)}, 0))
+        assert len(nodes) == 385

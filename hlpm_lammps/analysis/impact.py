@@ -19,31 +19,30 @@ def _vec(series, q, info):
     return np.column_stack([series[f"v_imp{q}{ax}"] for ax in "xyz"[: _dim(info)]])
 
 
-def _down(info):
+def down(info):
+    """The impact axis of a run (model.json's impactor): gravity, or the launch velocity."""
+    from ..model import impact_axis
+
     d = _dim(info)
-    g = np.asarray(info["impactor"]["gravity_m_s2"][:d], float)
-    if np.linalg.norm(g) > 0:
-        return g / np.linalg.norm(g)
-    v = np.asarray(info["impactor"]["velocity_m_s"][:d], float)
-    return v / np.linalg.norm(v)
+    return impact_axis(info["impactor"]["gravity_m_s2"][:d], info["impactor"]["velocity_m_s"][:d])
 
 
 def reaction_force(series, info):
-    down = _down(info)
+    axis = down(info)
     imp = info["impactor"]
     f = _vec(series, "f", info)
     weight = imp["mass_kg"] * np.asarray(imp["gravity_m_s2"][: _dim(info)])
-    return -((f - weight) @ down)
+    return -((f - weight) @ axis)
 
 
 def impact_metrics(series, info):
     t = series["v_t"]
     rf = reaction_force(series, info)
-    down = _down(info)
+    axis = down(info)
     imp = info["impactor"]
     M, g = imp["mass_kg"], float(np.linalg.norm(imp["gravity_m_s2"]))
-    travel = _vec(series, "u", info) @ down
-    speed = _vec(series, "v", info) @ down
+    travel = _vec(series, "u", info) @ axis
+    speed = _vec(series, "v", info) @ axis
     touching = np.flatnonzero(rf > 0)
     if touching.size == 0:
         return {"peak_load_N": 0.0, "time_of_peak_s": None, "deflection_at_peak_m": None, "impact_energy_J": 0.0,
@@ -82,8 +81,8 @@ def impact_plots(rundir, series, info, case_name):
         return
     t = series["v_t"]
     rf = reaction_force(series, info)
-    down = _down(info)
-    travel = _vec(series, "u", info) @ down
+    axis = down(info)
+    travel = _vec(series, "u", info) @ axis
     c = int(np.flatnonzero(rf > 0)[0])
     tc, dc = t[c:] - t[c], travel[c:] - travel[c]
     exp = EXPERIMENT.get(case_name, {})

@@ -187,12 +187,13 @@ def analyse(rundir, engine=None, wall_s=None):
             axes = "xyz"[: info["dimension"]]
             ig["displacement_m"] = np.column_stack([series[f"v_impu{ax}"] for ax in axes])
             ig["velocity_m_s"] = np.column_stack([series[f"v_impv{ax}"] for ax in axes])
-            probe = next(p for p in info["probes"] if p["name"] == "specimen_deflection")
-            from .impact import _down
+            probe = next((p for p in info["probes"] if p["name"] == "specimen_deflection"), None)
+            if probe is not None:  # run folders written before the probe existed have none
+                from .impact import down
 
-            u = np.column_stack([series[probe["columns"]["u" + ax]] for ax in axes])
-            ig["specimen_deflection_m"] = u @ _down(info)
-            ig["specimen_deflection_m"].attrs["particle_id"] = probe["id"]
+                u = np.column_stack([series[probe["columns"]["u" + ax]] for ax in axes])
+                ig["specimen_deflection_m"] = u @ down(info)
+                ig["specimen_deflection_m"].attrs["particle_id"] = probe["id"]
         h5["broken_bonds"] = log
         h5["broken_bonds"].attrs["columns"] = "step id1 id2"
         if frame is not None:

@@ -239,7 +239,8 @@ def render(model):
             + _pair_lines(model)
         ),
         skin=_num(skin),
-        comm_cutoff=_num(comm_cutoff(model, skin)) + (" vel yes" if no_slip(model) else ""),
+        comm_cutoff=_num(comm_cutoff(model, skin)),
+        comm_vel=" vel yes" if no_slip(model) else "",
         dt=_num(model.dt),
         groups="\n".join(groups) or "# (none)",
         load_commands="\n".join(loads) or "# (none)",
