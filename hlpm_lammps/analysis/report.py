@@ -23,13 +23,14 @@ def _row(name, value, paper, check, ok):
     return f"| {name} | {fmt(value)} | {paper} | {check} | {mark} |"
 
 
-def _bounded(rundir, info):
-    """Every particle ended within one body size of where it started (no runaway)."""
-    first = first_frame(rundir / "dump.lammpstrj")[2]
+def _fastest(rundir, info):
+    """Fastest specimen particle of the last frame (m/s) and whether it is slower than the
+    lattice's long-wave speed: fragments may fly off, but a particle outrunning sound is an
+    integration blow-up (no runaway)."""
     last = last_frame(rundir / "dump.lammpstrj")[2]
-    lo, hi = np.asarray(info["bbox_m"][0]), np.asarray(info["bbox_m"][1])
-    d = np.hypot(last["x"] - first["x"], last["y"] - first["y"])
-    return float(d.max()), bool(d.max() < np.max(hi - lo))
+    n = info["n_particles"]
+    speed = np.sqrt(last["vx"][:n] ** 2 + last["vy"][:n] ** 2 + last["vz"][:n] ** 2)
+    return float(speed.max()), bool(speed.max() < info["lattice_wave_speed_m_s"])
 
 
 def _first_break_at_hole(rundir, case, info):
@@ -40,6 +41,8 @@ def _first_break_at_hole(rundir, case, info):
 
     with h5py.File(rundir / "results.h5") as h5:
         log = h5["broken_bonds"][:]
+    if not any(b.get("holes") or b.get("random_holes") for b in case["geometry"]["bodies"]):
+        return None, None  # no hole: no such check
     if len(log) == 0:
         return None, False
     first = first_frame(rundir / "dump.lammpstrj")[2]
@@ -100,9 +103,10 @@ def rows_for(rundir, summary, case, info):
         rows.append(_row("max_crack_speed_m_s", v, "-", "below the lattice's long-wave speed",
                          v is not None and v < info["lattice_wave_speed_m_s"]))
         d, ok = _first_break_at_hole(rundir, case, info)
-        rows.append(_row("first break from a hole edge (m)", d, "cracks start at hole edges", "< 3 r0", ok))
-    disp, ok = _bounded(rundir, info)
-    rows.append(_row("largest displacement (m)", disp, "-", "no runaway: < body size", ok))
+        if ok is not None:
+            rows.append(_row("first break from a hole edge (m)", d, "cracks start at hole edges", "< 3 r0", ok))
+    v, ok = _fastest(rundir, info)
+    rows.append(_row("fastest particle at the end (m/s)", v, "-", "no runaway: below the lattice's wave speed", ok))
     return rows
 
 
