@@ -149,12 +149,13 @@ class InteractionSpec:
     force_table: tuple = ()
     table_points: int = 20001
     dt_compression: float = 0.05
+    eps_compression: float | None = None  # compressive failure strain: a bond breaks when r < r0 (1 - eps)
 
     @classmethod
     def from_dict(cls, d):
         w = "interaction"
         _check_keys(d, {"law", "breaking", "break_every", "k2_over_k1", "contact", "contact_stiffness", "p", "q",
-                        "force_table", "table_points", "dt_compression"}, w)
+                        "force_table", "table_points", "dt_compression", "eps_compression"}, w)
         p = _num(d, "p", w, default=7.0, lo=1.0, hi=100.0)
         q = _num(d, "q", w, default=13.0, lo=1.0, hi=200.0)
         if q <= p:
@@ -188,7 +189,15 @@ class InteractionSpec:
         every = d.get("break_every", 1)
         if not isinstance(every, int) or isinstance(every, bool) or every < 1:
             raise CaseError(f"interaction.break_every = {every!r}: must be an integer >= 1 (steps)")
-        return cls(_choice(d, "law", w, LAWS, "alpha"), breaking, every, split, contact, kc, p, q, table, npts, dtc)
+        eps_c = _num(d, "eps_compression", w, default=None, lo=1e-6, hi=0.5)
+        if eps_c is not None and not breaking:
+            raise CaseError("interaction.eps_compression: needs interaction.breaking = true")
+        law = _choice(d, "law", w, LAWS, "alpha")
+        if eps_c is not None and law in ("alpha_beta", "alpha_cross"):
+            raise CaseError(f"interaction.eps_compression with law = '{law}': LAMMPS removes an angle only with a "
+                            "bond that fix bond/break breaks, and it breaks bonds in tension only; the compression "
+                            "threshold works with the axial laws (alpha, two_layer, lj, table)")
+        return cls(law, breaking, every, split, contact, kc, p, q, table, npts, dtc, eps_c)
 
 
 @dataclass(frozen=True)

@@ -327,3 +327,19 @@ class ForceField:
                 if self.contact is not None:
                     self.contact.invalidate()
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
+
+    def crush_bonds(self, x):
+        """The compression check (the LAMMPS driver's, at the end of a check step): every bond
+        shorter than its type's r_compress breaks at once; returns the broken (k, 2) pairs."""
+        b = self.bonds
+        rc = np.array([np.nan if bt.r_compress is None else bt.r_compress for bt in b.types])[b.btype]
+        hit = np.flatnonzero(b.rsq(x) < rc * rc)
+        if hit.size == 0:
+            return np.zeros((0, 2), np.int64)
+        pairs = b.pairs[hit]
+        self.released += float(np.sum(b.energy_of(x, hit)))
+        b.remove(hit)
+        self.released += self.angles.remove_with_bonds(pairs, x)
+        if self.contact is not None:
+            self.contact.invalidate()
+        return pairs

@@ -18,12 +18,14 @@ from .loads import resolve_loads, resolve_probes
 
 @dataclass(frozen=True)
 class BondType:
-    """One bond type: harmonic spring F = -k (r - r0); breaks when r > r_break (m)."""
+    """One bond type: harmonic spring F = -k (r - r0); breaks when r > r_break (m) or, with a
+    compression threshold, when r < r_compress (m)."""
 
     k: float  # N/m (small-strain stiffness)
     r0: float  # m
     r_break: float | None  # m, None: unbreakable
     table: object = None  # tables.BondTable for tabulated laws (bond_style table), else harmonic
+    r_compress: float | None = None  # m, None: no compressive failure
 
 
 @dataclass(frozen=True)
@@ -117,6 +119,11 @@ class Model:
         Particle i of this list has index n_particles + i, LAMMPS id n_particles + i + 1 and
         atom type i + 2."""
         return ([self.impactor] if self.impactor is not None else []) + list(self.supports)
+
+    @property
+    def compressive_failure(self):
+        """Whether any bond type breaks in compression (checked by the driver, not by the deck)."""
+        return any(bt.r_compress is not None for bt in self.bond_types)
 
     @property
     def n_particles(self):
@@ -260,8 +267,10 @@ def build_model(case):
     if case.interaction.breaking and eps is None:
         raise CaseError("material: breaking needs sigma_ts or eps_max (or set interaction.breaking = false)")
     tabs = _tables(case, material, shells, ks, eps)
+    eps_c = case.interaction.eps_compression
     bond_types = [
-        BondType(k, s * spec.r0, None if eps is None else s * spec.r0 * (1.0 + eps), tab)
+        BondType(k, s * spec.r0, None if eps is None else s * spec.r0 * (1.0 + eps), tab,
+                 None if eps_c is None else s * spec.r0 * (1.0 - eps_c))
         for k, s, tab in zip(ks, shells, tabs)
     ]
     m = potentials.particle_mass(material, spec)

@@ -101,6 +101,7 @@ def model_info(model):
         "mass_kg": model.mass,
         "k_N_per_m": [bt.k for bt in model.bond_types],
         "r_break_m": [bt.r_break for bt in model.bond_types],
+        "r_compress_m": [bt.r_compress for bt in model.bond_types],
         "breaking": model.case.interaction.breaking,
         "bbox_m": [lo.tolist(), hi.tolist()],
         "series_columns": series_columns(model),

@@ -71,13 +71,28 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
         with _cwd(outdir):
             lmp.command("log log.lammps")
             lmp.commands_string(setup)
-            targets = np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
+            crush = model.case.interaction.breaking and model.compressive_failure
+            if crush:  # stop after every check step: the compression check runs here, between runs
+                every = model.case.interaction.break_every
+                targets = np.arange(every, n_total + 1, every)
+                if targets.size == 0 or targets[-1] != n_total:
+                    targets = np.append(targets, n_total)
+            else:
+                targets = np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
             bar = tqdm(total=n_total, desc=f"lammps {model.case.name}", unit="step", disable=not progress or rank != 0)
             t0 = time.perf_counter()
-            for c, target in enumerate(targets):
-                pre = "yes" if c == 0 else "no"
+            pre, n_crushed = "yes", 0
+            for target in targets:
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
-                bar.update(int(target) - bar.n)
+                pre = "no"
+                if crush and target % model.case.interaction.break_every == 0:
+                    k = _crush(lmp, model)
+                    if k:
+                        n_crushed += k
+                        lmp.command(f"variable ncomp equal {n_crushed}")
+                        pre = "yes"  # the topology changed: neighbour and bond lists are rebuilt
+                if target - bar.n >= max(1, n_total // 100) or target == n_total:
+                    bar.update(int(target) - bar.n)
             wall = time.perf_counter() - t0
             bar.close()
             n = lmp.get_natoms()
@@ -103,6 +118,24 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
     return Result("lammps", x, v, bonds, wall,
                   {"atom_steps_per_s": n * n_total / max(wall, 1e-12), "mpi_ranks": nprocs, "rank": rank,
                    "n_angles": n_angles, **extra})
+
+
+def _crush(lmp, model):
+    """The compression check: delete every bond shorter than its type's r_compress (all ranks
+    gather the same bonds and positions and issue the same commands).  Returns how many."""
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3)
+    nb, b = lmp.gather_bonds()
+    if not nb:
+        return 0
+    tb = np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3)  # type, id1, id2
+    rc = np.array([np.nan] + [np.nan if bt.r_compress is None else bt.r_compress for bt in model.bond_types])
+    d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
+    hit = np.flatnonzero(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2] < rc[tb[:, 0]] ** 2)
+    for t, i, j in tb[hit].tolist():
+        lmp.commands_list([f"group hlpm_crush id {i} {j}", f"delete_bonds hlpm_crush bond {t} remove special",
+                           "group hlpm_crush delete"])
+    return int(hit.size)
 
 
 @contextmanager

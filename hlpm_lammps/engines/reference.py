@@ -93,7 +93,8 @@ def run(model, outdir, progress=True, **_):
     dtfm = (dtf / mass)[:, None]
     series_every, dump_every = case.outputs.series_every, case.outputs.dump_every
     rows, broken_log = [], []
-    n_broken = 0
+    n_broken = n_crushed = 0
+    crushing = breaking and model.compressive_failure
     outdir.mkdir(parents=True, exist_ok=True)
     write_data(model, outdir / "data.lmp")  # topology for MDAnalysis / OVITO
     dump = open(outdir / "dump.lammpstrj", "w")
@@ -124,6 +125,8 @@ def run(model, outdir, progress=True, **_):
             for a in range(axes):
                 row += [x[q, a] - imp.position[a], v[q, a], f[q, a]]
             row.append(-float(x[q] @ (imp.mass * imp.gravity)))
+        if crushing:
+            row.append(n_crushed)
         rows.append(row + [field.released])
 
     def write_frame(step):
@@ -158,6 +161,13 @@ def run(model, outdir, progress=True, **_):
             record(step, f, pe, sums)
         if step % dump_every == 0:
             write_frame(step)
+        if crushing and step % every_break == 0:  # the driver's check, after the step's outputs
+            br = field.crush_bonds(x)
+            if len(br):
+                n_broken += len(br)
+                n_crushed += len(br)
+                broken_log.append(np.column_stack([np.full(len(br), step), br + 1]))
+                f, pe, sums = forces(x, v)  # as LAMMPS' set-up of the next run recomputes them
         if step % 1000 == 0:
             bar.update(1000)
     wall = time.perf_counter() - t0

@@ -64,13 +64,15 @@ def broken_column(model):
     types, or a zero when breaking is off."""
     if not model.case.interaction.breaking:
         return "v_nobreak"
-    return "f_brk[2]" if len(model.bond_types) == 1 else "v_nbroken"
+    return "f_brk[2]" if len(model.bond_types) == 1 and not model.compressive_failure else "v_nbroken"
 
 
 def series_columns(model):
-    """Column names of series.dat after TimeStep, in order (both engines write these)."""
+    """Column names of series.dat after TimeStep, in order (both engines write these); v_ncomp
+    counts the bonds broken in compression (set by the driver, see engines/lammps.py)."""
     return (["v_t", "c_ekin", "c_epot", broken_column(model)] + load_columns(model)
-            + [c for c, _ in probe_columns(model)] + [c for c, _ in impactor_columns(model)])
+            + [c for c, _ in probe_columns(model)] + [c for c, _ in impactor_columns(model)]
+            + (["v_ncomp"] if model.compressive_failure else []))
 
 
 TABLE_FILE = "bonds.table"
@@ -222,8 +224,13 @@ def render(model):
         for t, bt in enumerate(model.bond_types):
             name = "brk" if t == 0 else f"brk{t + 1}"
             breaks.append(f"fix             {name} all bond/break {case.interaction.break_every} {t + 1} {_num(bt.r_break)}")
-        if len(model.bond_types) > 1:
-            total = "+".join(["f_brk[2]"] + [f"f_brk{t + 1}[2]" for t in range(1, len(model.bond_types))])
+        if model.compressive_failure:
+            breaks.append("# compression failure: the Python driver deletes bonds shorter than r0 (1 - eps_compression)")
+            breaks.append("# after each check step and counts them here; plain `lmp -in` does not apply it")
+            breaks.append("variable        ncomp equal 0")
+        if len(model.bond_types) > 1 or model.compressive_failure:
+            total = "+".join(["f_brk[2]"] + [f"f_brk{t + 1}[2]" for t in range(1, len(model.bond_types))]
+                             + (["v_ncomp"] if model.compressive_failure else []))
             breaks.append(f"variable        nbroken equal {total}")
     else:
         breaks.append("variable        nobreak equal 0")

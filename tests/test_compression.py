@@ -1,0 +1,84 @@
+"""Compressive failure: a bond breaks when it is shorter than r0 (1 - eps_compression).
+
+fix bond/break breaks bonds in tension only, so the LAMMPS driver checks compression itself after
+every check step (delete_bonds, then the next run re-sets-up); the reference engine checks at the
+same point and recomputes its forces as LAMMPS' set-up does.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from hlpm_lammps.case import CaseError
+from hlpm_lammps.engines import get_engine
+from hlpm_lammps.io.dump import read_series
+
+from conftest import model
+
+ENGINES = ["reference", "lammps"]
+EPS_C = 0.01
+
+
+def _pair(v0):
+    """Two particles one bond apart, the left one fixed, the right one thrown at it at v0 (m/s)."""
+    return model("wave_1d_dynamic", "geometry.bodies.0.size=[0.001]", 'loads=[{kind="fixed", where="left"}, '
+                 f'{{kind="initial_velocity", where="right", velocity=[{-v0}, 0.0]}}]', "outputs.probes=[]",
+                 "outputs.metrics=[]", f"interaction.eps_compression={EPS_C}", "protocol.n_steps=400",
+                 "outputs.dump_every=400")
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("factor,breaks", [(0.9, False), (1.1, True)])
+def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_path):
+    """The free particle compresses the bond by at most v0 sqrt(m/k): 0.9 and 1.1 times
+    r0 eps_compression, so the bond survives (it oscillates, energy kept) or breaks (it flies on,
+    with at most the speed left after storing k (r0 eps_c)^2 / 2: sqrt(1 - 1/1.21) v0)."""
+    m0 = _pair(1.0)
+    k, mass, r0 = m0.bond_types[0].k, m0.mass, m0.case.lattice.r0
+    v0 = factor * r0 * EPS_C / math.sqrt(mass / k)
+    m = _pair(v0)
+    res = get_engine(engine).run(m, tmp_path, progress=False)
+    s = read_series(tmp_path / "series.dat")
+    assert len(res.bonds) == (0 if breaks else 1)
+    assert s["v_ncomp"][-1] == (1 if breaks else 0)
+    vx = res.velocities[1, 0]
+    if breaks:
+        assert -math.sqrt(1 - 1 / 1.21) * v0 * (1 + 1e-3) < vx < 0
+    else:
+        # velocity Verlet keeps m v^2/2 + k x^2 (1 - omega^2 dt^2 / 4) / 2 to round-off (PHYSICS.md)
+        e = s["c_ekin"] + s["c_epot"] * (1 - k / mass * m.dt**2 / 4)
+        assert np.max(np.abs(e - e[0])) < 1e-9 * e[0]
+
+
+def test_compressive_breaks_identical_on_both_engines(tmp_path):
+    """The strip driven into the wall at 60 m/s (strain 0.037) with eps_compression = 0.03: bonds
+    break in compression near the driven end and, later, in tension; same sets on both engines."""
+    m = model("wave_2d_kinematic", "interaction.eps_compression=0.03")
+    sets, crushed = {}, {}
+    for e in ENGINES:
+        r = get_engine(e).run(m, tmp_path / e, progress=False)
+        sets[e] = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
+        crushed[e] = read_series(tmp_path / e / "series.dat")["v_ncomp"][-1]
+    assert crushed["reference"] == crushed["lammps"] > 0
+    assert len(sets["reference"]) > crushed["reference"]  # tension breaks too
+    assert sets["reference"] == sets["lammps"]
+
+
+@pytest.mark.parametrize("overrides,message", [
+    (("interaction.law='alpha_beta'", "material.nu=0.21"), r"removes an angle only with a bond that fix bond/break"),
+    (("interaction.breaking=false",), r"needs interaction\.breaking = true"),
+])
+def test_compression_threshold_errors(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model("wave_2d_dynamic", "interaction.eps_compression=0.05", *overrides)
+
+
+def test_deck_states_the_driver_applies_it():
+    from hlpm_lammps.io.deck import render
+
+    text = render(model("wave_2d_kinematic", "interaction.eps_compression=0.03"))
+    assert "plain `lmp -in` does not apply it" in text
+    assert "variable        nbroken equal f_brk[2]+v_ncomp" in text
+    assert np.all([bt.r_compress == pytest.approx(bt.r0 * 0.97) for bt in
+                   model("wave_2d_kinematic", "interaction.eps_compression=0.03").bond_types])
