@@ -150,12 +150,13 @@ class InteractionSpec:
     table_points: int = 20001
     dt_compression: float = 0.05
     eps_compression: float | None = None  # compressive failure strain: a bond breaks when r < r0 (1 - eps)
+    angle_limits: tuple | None = None  # [theta_c, theta_t] degrees: an angular term outside them is removed
 
     @classmethod
     def from_dict(cls, d):
         w = "interaction"
         _check_keys(d, {"law", "breaking", "break_every", "k2_over_k1", "contact", "contact_stiffness", "p", "q",
-                        "force_table", "table_points", "dt_compression", "eps_compression"}, w)
+                        "force_table", "table_points", "dt_compression", "eps_compression", "angle_limits"}, w)
         p = _num(d, "p", w, default=7.0, lo=1.0, hi=100.0)
         q = _num(d, "q", w, default=13.0, lo=1.0, hi=200.0)
         if q <= p:
@@ -197,7 +198,17 @@ class InteractionSpec:
             raise CaseError(f"interaction.eps_compression with law = '{law}': LAMMPS removes an angle only with a "
                             "bond that fix bond/break breaks, and it breaks bonds in tension only; the compression "
                             "threshold works with the axial laws (alpha, two_layer, lj, table)")
-        return cls(law, breaking, every, split, contact, kc, p, q, table, npts, dtc, eps_c)
+        limits = _vector(d, "angle_limits", w, n=(2,))
+        if limits is not None:
+            if law not in ("alpha_beta", "alpha_cross"):
+                raise CaseError(f"interaction.angle_limits: law = '{law}' has no angular terms")
+            if not 0.0 <= limits[0] < 60.0 < limits[1] <= 180.0:
+                raise CaseError(f"interaction.angle_limits = {list(limits)}: need 0 <= theta_c < 60 < theta_t <= 180 "
+                                "(degrees; the lattice's angles rest at 60)")
+            if not breaking:
+                raise CaseError("interaction.angle_limits: needs interaction.breaking = true")
+            limits = tuple(limits)
+        return cls(law, breaking, every, split, contact, kc, p, q, table, npts, dtc, eps_c, limits)
 
 
 @dataclass(frozen=True)

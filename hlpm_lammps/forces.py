@@ -165,6 +165,17 @@ class AngleForces:
         dtheta = np.arccos(np.clip(c, -1.0, 1.0)) - self.theta0[index]
         return self.K[index] * dtheta * dtheta
 
+    def theta(self, x):
+        """Angles (rad) of every triplet at positions x, as LAMMPS computes them (acos of the clipped cosine)."""
+        d1, d2, _, _, r1, r2 = self._vectors(x, self.triplets)
+        c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
+        return np.arccos(np.clip(c, -1.0, 1.0))
+
+    def remove(self, hit):
+        """Drop the angles of boolean mask hit."""
+        self.triplets, self.atype = self.triplets[~hit], self.atype[~hit]
+        self.K, self.theta0, self.r0 = self.K[~hit], self.theta0[~hit], self.r0[~hit]
+
     def remove_with_bonds(self, broken, x=None):
         """Drop the angles that contain a broken bond (as fix bond/break does); returns the
         energy (J) they held at positions x (0 when x is None)."""
@@ -176,8 +187,7 @@ class AngleForces:
         t = self.triplets
         hit = np.isin(key(t[:, 0], t[:, 1]), dead) | np.isin(key(t[:, 1], t[:, 2]), dead)
         energy = float(np.sum(self.energy_of(x, np.flatnonzero(hit)))) if x is not None and hit.any() else 0.0
-        self.triplets, self.atype = t[~hit], self.atype[~hit]
-        self.K, self.theta0, self.r0 = self.K[~hit], self.theta0[~hit], self.r0[~hit]
+        self.remove(hit)
         return energy
 
 
@@ -327,6 +337,19 @@ class ForceField:
                 if self.contact is not None:
                     self.contact.invalidate()
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
+
+    def clip_angles(self, x, limits):
+        """The angle-limit check (the LAMMPS driver's, with crush_bonds): every angular term whose
+        angle is below theta_c or above theta_t (rad) is removed, its bonds kept; returns how many."""
+        a = self.angles
+        if len(a.triplets) == 0:
+            return 0
+        th = a.theta(x)
+        hit = (th < limits[0]) | (th > limits[1])
+        if hit.any():
+            self.released += float(np.sum(a.energy_of(x, np.flatnonzero(hit))))
+            a.remove(hit)
+        return int(hit.sum())
 
     def crush_bonds(self, x):
         """The compression check (the LAMMPS driver's, at the end of a check step): every bond

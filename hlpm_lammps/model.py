@@ -110,6 +110,7 @@ class Model:
     contact: object = None  # ContactLaw or None
     impactor: object = None  # Impactor or None
     supports: list = field(default_factory=list)  # Support
+    angle_limits: tuple | None = None  # (theta_c, theta_t) rad: an angle outside them loses its term
     info: dict = field(default_factory=dict)
 
     @property
@@ -124,6 +125,11 @@ class Model:
     def compressive_failure(self):
         """Whether any bond type breaks in compression (checked by the driver, not by the deck)."""
         return any(bt.r_compress is not None for bt in self.bond_types)
+
+    @property
+    def driver_checks(self):
+        """Whether the run needs the driver's checks between steps (compression, angle limits)."""
+        return self.case.interaction.breaking and (self.compressive_failure or self.angle_limits is not None)
 
     @property
     def n_particles(self):
@@ -295,6 +301,8 @@ def build_model(case):
         angles=angles,
         angle_type=np.zeros(len(angles), np.int64),
         angle_types=[angle] if angle is not None else [],
+        angle_limits=None if case.interaction.angle_limits is None else tuple(
+            math.radians(a) for a in case.interaction.angle_limits),
         contact=ContactLaw(case.interaction.contact_stiffness * ks[0], spec.r0) if case.interaction.contact else None,
         info={"law": case.interaction.law, "k_N_per_m": ks, "mass_kg": m, "eps_max": eps,
               **({"beta_J_per_rad2": angle.beta} if angle is not None and angle.style == "harmonic" else {}),
@@ -302,6 +310,9 @@ def build_model(case):
               **(potentials.lj_strength(material.E, case.interaction.p, case.interaction.q)
                  if case.interaction.law == "lj" else {})},
     )
+    if model.angle_limits is not None:  # one angle type per sector, same coefficients (see lat.angle_sectors)
+        model.angle_type = lat.angle_sectors(positions, angles)
+        model.angle_types = [angle] * 6
     if case.impactor is not None:
         imp = case.impactor
         model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),

@@ -82,3 +82,53 @@ def test_deck_states_the_driver_applies_it():
     assert "variable        nbroken equal f_brk[2]+v_ncomp" in text
     assert np.all([bt.r_compress == pytest.approx(bt.r0 * 0.97) for bt in
                    model("wave_2d_kinematic", "interaction.eps_compression=0.03").bond_types])
+
+
+def _angle_set(triplets):
+    """Angles as (centre, {a, b}) so the two arm orders compare equal."""
+    return {(int(c), frozenset((int(a), int(b)))) for a, c, b in np.asarray(triplets).tolist()}
+
+
+def test_angle_limits_identical_on_both_engines(tmp_path):
+    """Angular terms leave when their angle leaves [57, 63] degrees (the strip driven at 60 m/s
+    with alpha-beta springs): the same angles survive on both engines, fewer than the ones whose
+    bonds survive, and every surviving one was in its range at the end.  16 rows: the 15-row strip
+    has particles on its mirror line whose mirror-image bonds tie to round-off (README), and with
+    the angle limits on, the engines' picks among such ties part after ~420 steps."""
+    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
+              "interaction.angle_limits=[57.0, 63.0]", "geometry.bodies.0.size=[0.127, 0.012991]")
+    assert len(m.angle_types) == 6 and np.bincount(m.angle_type).min() > 0.99 * m.n_angles / 6
+    res = {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ENGINES}
+    sets = {e: _angle_set(r.extra["angles"]) for e, r in res.items()}
+    assert sets["reference"] == sets["lammps"]
+    r = res["reference"]
+    intact = set(map(tuple, r.bonds.tolist()))
+    a, c, b = m.angles.T
+    with_bonds = sum((min(x, y), max(x, y)) in intact and (min(y, z), max(y, z)) in intact for x, y, z in zip(a, c, b))
+    assert len(sets["reference"]) < with_bonds
+    t = r.extra["angles"]
+    u, v = r.positions[t[:, 0]] - r.positions[t[:, 1]], r.positions[t[:, 2]] - r.positions[t[:, 1]]
+    th = np.degrees(np.arccos(np.sum(u * v, axis=1) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)))
+    # within the limits at the last check (the run's last step is a check step: break_every = 1)
+    assert th.min() >= 57.0 and th.max() <= 63.0
+
+
+def test_delete_one_corner_of_a_triangle():
+    """The three corners of every triangle carry three different angle types (sectors), which is
+    what lets delete_bonds remove one corner alone."""
+    m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=0.21", "interaction.angle_limits=[30, 90]",
+              "geometry.bodies.0.size=[0.01, 0.006]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
+    corners = {}
+    for (a, c, b), t in zip(m.angles.tolist(), m.angle_type.tolist()):
+        corners.setdefault(frozenset((a, c, b)), []).append(t)
+    assert all(len(ts) == 3 and len(set(ts)) == 3 for ts in corners.values())
+
+
+@pytest.mark.parametrize("overrides,message", [
+    (("interaction.angle_limits=[50.0, 70.0]",), r"law = 'alpha' has no angular terms"),
+    (("interaction.law='alpha_beta'", "material.nu=0.21", "interaction.angle_limits=[61.0, 70.0]"),
+     r"need 0 <= theta_c < 60 < theta_t <= 180"),
+])
+def test_angle_limit_errors(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model("wave_2d_dynamic", *overrides)

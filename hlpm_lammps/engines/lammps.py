@@ -71,8 +71,8 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
         with _cwd(outdir):
             lmp.command("log log.lammps")
             lmp.commands_string(setup)
-            crush = model.case.interaction.breaking and model.compressive_failure
-            if crush:  # stop after every check step: the compression check runs here, between runs
+            crush = model.driver_checks
+            if crush:  # stop after every check step: compression and angle checks run here, between runs
                 every = model.case.interaction.break_every
                 targets = np.arange(every, n_total + 1, every)
                 if targets.size == 0 or targets[-1] != n_total:
@@ -86,11 +86,12 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
                 pre = "no"
                 if crush and target % model.case.interaction.break_every == 0:
-                    k = _crush(lmp, model)
+                    k = _crush(lmp, model) if model.compressive_failure else 0
                     if k:
                         n_crushed += k
                         lmp.command(f"variable ncomp equal {n_crushed}")
-                        pre = "yes"  # the topology changed: neighbour and bond lists are rebuilt
+                    if k or (model.angle_limits is not None and _clip_angles(lmp, model)):
+                        pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 if target - bar.n >= max(1, n_total // 100) or target == n_total:
                     bar.update(int(target) - bar.n)
             wall = time.perf_counter() - t0
@@ -103,6 +104,9 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
             bonds = np.sort(flat.astype(np.int64).reshape(-1, 3)[:, 1:] - 1, axis=1)
             bonds = bonds[np.lexsort((bonds[:, 1], bonds[:, 0]))]
             n_angles = int(lmp.extract_global("nangles"))
+            na, a = lmp.gather_angles() if n_angles else (0, None)
+            angles = (np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)[:, 1:] - 1 if na
+                      else np.zeros((0, 3), np.int64))
             lmp.command("undump traj")
             if model.case.interaction.breaking:
                 lmp.command("undump bonds")
@@ -117,7 +121,7 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
     x, v = x[:q], v[:q]
     return Result("lammps", x, v, bonds, wall,
                   {"atom_steps_per_s": n * n_total / max(wall, 1e-12), "mpi_ranks": nprocs, "rank": rank,
-                   "n_angles": n_angles, **extra})
+                   "n_angles": n_angles, "angles": angles, **extra})
 
 
 def _crush(lmp, model):
@@ -135,6 +139,29 @@ def _crush(lmp, model):
     for t, i, j in tb[hit].tolist():
         lmp.commands_list([f"group hlpm_crush id {i} {j}", f"delete_bonds hlpm_crush bond {t} remove special",
                            "group hlpm_crush delete"])
+    return int(hit.size)
+
+
+def _clip_angles(lmp, model):
+    """The angle-limit check: delete every angle outside [theta_c, theta_t].  The angle types are
+    the first arm's sector, so ``delete_bonds`` on the three particles of a triangle removes one
+    corner alone (lattice.angle_sectors).  Returns how many."""
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3)
+    na, a = lmp.gather_angles()
+    if not na:
+        return 0
+    ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)  # type, id1, id2 (centre), id3
+    d1 = x[ta[:, 1] - 1] - x[ta[:, 2] - 1]
+    d2 = x[ta[:, 3] - 1] - x[ta[:, 2] - 1]
+    r1 = np.sqrt(d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1] + d1[:, 2] * d1[:, 2])
+    r2 = np.sqrt(d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2])
+    th = np.arccos(np.clip((d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2), -1.0, 1.0))
+    lo, hi = model.angle_limits
+    hit = np.flatnonzero((th < lo) | (th > hi))
+    for t, i, j, k in ta[hit].tolist():
+        lmp.commands_list([f"group hlpm_clip id {i} {j} {k}", f"delete_bonds hlpm_clip angle {t} remove",
+                           "group hlpm_clip delete"])
     return int(hit.size)
 
 

@@ -161,12 +161,18 @@ def run(model, outdir, progress=True, **_):
             record(step, f, pe, sums)
         if step % dump_every == 0:
             write_frame(step)
-        if crushing and step % every_break == 0:  # the driver's check, after the step's outputs
-            br = field.crush_bonds(x)
-            if len(br):
-                n_broken += len(br)
-                n_crushed += len(br)
-                broken_log.append(np.column_stack([np.full(len(br), step), br + 1]))
+        if model.driver_checks and step % every_break == 0:  # the driver's checks, after the step's outputs
+            changed = 0
+            if crushing:
+                br = field.crush_bonds(x)
+                if len(br):
+                    n_broken += len(br)
+                    n_crushed += len(br)
+                    broken_log.append(np.column_stack([np.full(len(br), step), br + 1]))
+                    changed += len(br)
+            if model.angle_limits is not None:
+                changed += field.clip_angles(x, model.angle_limits)
+            if changed:
                 f, pe, sums = forces(x, v)  # as LAMMPS' set-up of the next run recomputes them
         if step % 1000 == 0:
             bar.update(1000)
@@ -186,4 +192,5 @@ def run(model, outdir, progress=True, **_):
         extra_imp = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()}
     x, v = x[: model.n_particles], v[: model.n_particles]
     return Result("reference", x, v, field.bonds.pairs.copy(), wall, {"atom_steps_per_s": n * model.n_steps / max(wall, 1e-12),
-                                                                    "n_angles": len(field.angles.triplets), **extra_imp})
+                                                                    "n_angles": len(field.angles.triplets),
+                                                                    "angles": field.angles.triplets.copy(), **extra_imp})

@@ -4,6 +4,7 @@ The deck runs unchanged with ``lmp -in in.lmp`` and ``mpiexec -n N lmp -in in.lm
 driver executes everything above the ``# ---- run ----`` line and then runs in chunks.
 """
 
+import math
 from importlib import resources
 from string import Template
 
@@ -224,6 +225,10 @@ def render(model):
         for t, bt in enumerate(model.bond_types):
             name = "brk" if t == 0 else f"brk{t + 1}"
             breaks.append(f"fix             {name} all bond/break {case.interaction.break_every} {t + 1} {_num(bt.r_break)}")
+        if model.angle_limits is not None:
+            lo, hi = (math.degrees(a) for a in model.angle_limits)
+            breaks.append(f"# angle limits [{lo:g}, {hi:g}] deg: the Python driver deletes the angles outside them after")
+            breaks.append("# each check step (one angle type per sector of the first arm); plain `lmp -in` does not apply them")
         if model.compressive_failure:
             breaks.append("# compression failure: the Python driver deletes bonds shorter than r0 (1 - eps_compression)")
             breaks.append("# after each check step and counts them here; plain `lmp -in` does not apply it")
