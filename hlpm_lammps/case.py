@@ -195,9 +195,10 @@ class InteractionSpec:
             raise CaseError("interaction.eps_compression: needs interaction.breaking = true")
         law = _choice(d, "law", w, LAWS, "alpha")
         if eps_c is not None and law in ("alpha_beta", "alpha_cross"):
-            raise CaseError(f"interaction.eps_compression with law = '{law}': LAMMPS removes an angle only with a "
-                            "bond that fix bond/break breaks, and it breaks bonds in tension only; the compression "
-                            "threshold works with the axial laws (alpha, two_layer, lj, table)")
+            raise CaseError(f"interaction.eps_compression with law = '{law}': the driver deletes a crushed bond with "
+                            "delete_bonds, which leaves the bond's angles in place (fix bond/break, which would remove "
+                            "them, breaks in tension only); the compression threshold works with the axial laws "
+                            "(alpha, two_layer, lj, table)")
         limits = _vector(d, "angle_limits", w, n=(2,))
         if limits is not None:
             if law not in ("alpha_beta", "alpha_cross"):
@@ -207,7 +208,6 @@ class InteractionSpec:
                                 "(degrees; the lattice's angles rest at 60)")
             if not breaking:
                 raise CaseError("interaction.angle_limits: needs interaction.breaking = true")
-            limits = tuple(limits)
         return cls(law, breaking, every, split, contact, kc, p, q, table, npts, dtc, eps_c, limits)
 
 

@@ -293,6 +293,7 @@ class ForceField:
             if kernel is not None:
                 kernel.n = self.n  # forces on every particle, the impactor included
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
+        self.released_driver = 0.0  # J: the part of it removed by the compression and angle checks
 
     def compute(self, x, v=None):
         """Forces (N) and potential energy (J) at positions x; v (the half-step velocities, as
@@ -347,7 +348,9 @@ class ForceField:
         th = a.theta(x)
         hit = (th < limits[0]) | (th > limits[1])
         if hit.any():
-            self.released += float(np.sum(a.energy_of(x, np.flatnonzero(hit))))
+            e = float(np.sum(a.energy_of(x, np.flatnonzero(hit))))
+            self.released += e
+            self.released_driver += e
             a.remove(hit)
         return int(hit.sum())
 
@@ -360,9 +363,11 @@ class ForceField:
         if hit.size == 0:
             return np.zeros((0, 2), np.int64)
         pairs = b.pairs[hit]
-        self.released += float(np.sum(b.energy_of(x, hit)))
+        e = float(np.sum(b.energy_of(x, hit))) + 0.0
         b.remove(hit)
-        self.released += self.angles.remove_with_bonds(pairs, x)
+        e += self.angles.remove_with_bonds(pairs, x)
+        self.released += e
+        self.released_driver += e
         if self.contact is not None:
             self.contact.invalidate()
         return pairs

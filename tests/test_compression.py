@@ -33,7 +33,9 @@ def _pair(v0):
 def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_path):
     """The free particle compresses the bond by at most v0 sqrt(m/k): 0.9 and 1.1 times
     r0 eps_compression, so the bond survives (it oscillates, energy kept) or breaks (it flies on,
-    with at most the speed left after storing k (r0 eps_c)^2 / 2: sqrt(1 - 1/1.21) v0)."""
+    with at most the speed velocity Verlet's conserved energy leaves after storing
+    k (r0 eps_c)^2 (1 - omega^2 dt^2 / 4) / 2).  On LAMMPS the driver counts the energy of the
+    crushed bond exactly: the same as the reference's."""
     m0 = _pair(1.0)
     k, mass, r0 = m0.bond_types[0].k, m0.mass, m0.case.lattice.r0
     v0 = factor * r0 * EPS_C / math.sqrt(mass / k)
@@ -44,29 +46,37 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
     assert s["v_ncomp"][-1] == (1 if breaks else 0)
     vx = res.velocities[1, 0]
     if breaks:
-        assert -math.sqrt(1 - 1 / 1.21) * v0 * (1 + 1e-3) < vx < 0
+        w2dt2 = k / mass * m.dt**2
+        assert -math.sqrt(1 - (1 - w2dt2 / 4) / 1.21) * v0 * (1 + 1e-9) < vx < 0
+        e = s["v_edriver"][-1]
+        assert e >= 0.5 * k * (r0 * EPS_C) ** 2  # it broke past r_c
     else:
         # velocity Verlet keeps m v^2/2 + k x^2 (1 - omega^2 dt^2 / 4) / 2 to round-off (PHYSICS.md)
         e = s["c_ekin"] + s["c_epot"] * (1 - k / mass * m.dt**2 / 4)
         assert np.max(np.abs(e - e[0])) < 1e-9 * e[0]
 
 
-def test_compressive_breaks_identical_on_both_engines(tmp_path):
+@pytest.mark.parametrize("every", [1, 3])
+def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
     """The strip driven into the wall at 60 m/s (strain 0.037) with eps_compression = 0.03: bonds
-    break in compression near the driven end and, later, in tension; same sets on both engines."""
-    m = model("wave_2d_kinematic", "interaction.eps_compression=0.03")
-    sets, crushed = {}, {}
+    break in compression near the driven end and, later, in tension; the same sets, the same
+    counts row by row and the same energy held by the crushed bonds on both engines."""
+    m = model("wave_2d_kinematic", "interaction.eps_compression=0.03", f"interaction.break_every={every}")
+    sets, series = {}, {}
     for e in ENGINES:
         r = get_engine(e).run(m, tmp_path / e, progress=False)
         sets[e] = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
-        crushed[e] = read_series(tmp_path / e / "series.dat")["v_ncomp"][-1]
-    assert crushed["reference"] == crushed["lammps"] > 0
-    assert len(sets["reference"]) > crushed["reference"]  # tension breaks too
+        series[e] = read_series(tmp_path / e / "series.dat")
+    ref, lmp = series["reference"], series["lammps"]
+    assert ref["v_ncomp"][-1] > 0 and np.array_equal(ref["v_ncomp"], lmp["v_ncomp"])
+    assert np.array_equal(ref["v_nbroken"], lmp["v_nbroken"])
+    assert len(sets["reference"]) > ref["v_ncomp"][-1]  # tension breaks too
     assert sets["reference"] == sets["lammps"]
+    assert np.allclose(ref["v_edriver"], lmp["v_edriver"], rtol=1e-9, atol=1e-12 * ref["v_edriver"].max())
 
 
 @pytest.mark.parametrize("overrides,message", [
-    (("interaction.law='alpha_beta'", "material.nu=0.21"), r"removes an angle only with a bond that fix bond/break"),
+    (("interaction.law='alpha_beta'", "material.nu=0.21"), r"leaves the bond.s angles in place"),
     (("interaction.breaking=false",), r"needs interaction\.breaking = true"),
 ])
 def test_compression_threshold_errors(overrides, message):
@@ -110,7 +120,9 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     u, v = r.positions[t[:, 0]] - r.positions[t[:, 1]], r.positions[t[:, 2]] - r.positions[t[:, 1]]
     th = np.degrees(np.arccos(np.sum(u * v, axis=1) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)))
     # within the limits at the last check (the run's last step is a check step: break_every = 1)
-    assert th.min() >= 57.0 and th.max() <= 63.0
+    # (the last step is not checked: its outputs are the run's final ones; one step moves an angle
+    # by far less than the 0.05-degree slack)
+    assert th.min() >= 57.0 - 0.05 and th.max() <= 63.0 + 0.05
 
 
 def test_delete_one_corner_of_a_triangle():

@@ -103,10 +103,11 @@ def analyse(rundir, engine=None, wall_s=None):
         k, rb, r0 = info["k_N_per_m"][0], info["r_break_m"][0], info["r0_m"]
         per_bond = 0.5 * k * (rb - r0) ** 2 if rb is not None else 0.0
         released, how = series[broken_col] * per_bond, "estimated: k/2 (r_break - r0)^2 per broken bond"
-        if "v_ncomp" in series:  # bonds broken in compression held k/2 (r0 - r_compress)^2
-            rc = info["r_compress_m"][0]
-            released = released + series["v_ncomp"] * (0.5 * k * (r0 - rc) ** 2 - per_bond)
-            how += ", k/2 (r0 - r_compress)^2 per bond broken in compression"
+        if "v_edriver" in series:  # what the driver's checks removed, counted exactly by the driver
+            released = released + series["v_edriver"]
+            if "v_ncomp" in series:
+                released = released - series["v_ncomp"] * per_bond
+            how += "; exact for the bonds and angles the compression and angle checks removed"
     etot = ke + pe + released - work
     scale = float(np.max(ke + pe)) if len(ke) else 0.0
     log = broken_bond_log(rundir)

@@ -81,16 +81,20 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
                 targets = np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
             bar = tqdm(total=n_total, desc=f"lammps {model.case.name}", unit="step", disable=not progress or rank != 0)
             t0 = time.perf_counter()
-            pre, n_crushed = "yes", 0
+            pre, n_crushed, e_driver = "yes", 0, 0.0
             for target in targets:
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
                 pre = "no"
-                if crush and target % model.case.interaction.break_every == 0:
-                    k = _crush(lmp, model) if model.compressive_failure else 0
-                    if k:
+                # the checks follow every check step but the last (whose outputs are final)
+                if crush and target % model.case.interaction.break_every == 0 and target != n_total:
+                    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3)
+                    k, e1 = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0)
+                    c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
+                    if k or c:
                         n_crushed += k
+                        e_driver += e1 + e2
                         lmp.command(f"variable ncomp equal {n_crushed}")
-                    if k or (model.angle_limits is not None and _clip_angles(lmp, model)):
+                        lmp.command(f"variable edriver equal {e_driver!r}")
                         pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 if target - bar.n >= max(1, n_total // 100) or target == n_total:
                     bar.update(int(target) - bar.n)
@@ -124,33 +128,45 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
                    "n_angles": n_angles, "angles": angles, **extra})
 
 
-def _crush(lmp, model):
+def _bond_energy(bt, r):
+    """Energy (J) of bonds of type bt at lengths r (m): the deck's bond_style formula."""
+    if bt.table is not None:
+        return bt.table.lookup(r)[0]
+    return 0.5 * bt.k * (r - bt.r0) ** 2
+
+
+def _delete(lmp, commands, last_special):
+    """Run delete_bonds commands, rebuilding the special lists once, with the last of them."""
+    for n, (group, cmd) in enumerate(commands):
+        tail = " special" if last_special and n == len(commands) - 1 else ""
+        lmp.commands_list([f"group hlpm_del id {group}", f"delete_bonds hlpm_del {cmd} remove{tail}", "group hlpm_del delete"])
+
+
+def _crush(lmp, model, x):
     """The compression check: delete every bond shorter than its type's r_compress (all ranks
-    gather the same bonds and positions and issue the same commands).  Returns how many."""
-    n = lmp.get_natoms()
-    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3)
+    gather the same bonds and positions and issue the same commands).  Returns how many, and the
+    energy (J) they held."""
     nb, b = lmp.gather_bonds()
     if not nb:
-        return 0
+        return 0, 0.0
     tb = np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3)  # type, id1, id2
     rc = np.array([np.nan] + [np.nan if bt.r_compress is None else bt.r_compress for bt in model.bond_types])
     d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
-    hit = np.flatnonzero(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2] < rc[tb[:, 0]] ** 2)
-    for t, i, j in tb[hit].tolist():
-        lmp.commands_list([f"group hlpm_crush id {i} {j}", f"delete_bonds hlpm_crush bond {t} remove special",
-                           "group hlpm_crush delete"])
-    return int(hit.size)
+    rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+    hit = np.flatnonzero(rsq < rc[tb[:, 0]] ** 2)
+    energy = sum(float(np.sum(_bond_energy(model.bond_types[t - 1], np.sqrt(rsq[hit][tb[hit, 0] == t]))))
+                 for t in np.unique(tb[hit, 0]))
+    _delete(lmp, [(f"{i} {j}", f"bond {t}") for t, i, j in tb[hit].tolist()], last_special=True)
+    return int(hit.size), energy
 
 
-def _clip_angles(lmp, model):
+def _clip_angles(lmp, model, x):
     """The angle-limit check: delete every angle outside [theta_c, theta_t].  The angle types are
     the first arm's sector, so ``delete_bonds`` on the three particles of a triangle removes one
-    corner alone (lattice.angle_sectors).  Returns how many."""
-    n = lmp.get_natoms()
-    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3)
+    corner alone (lattice.angle_sectors).  Returns how many, and the energy (J) they held."""
     na, a = lmp.gather_angles()
     if not na:
-        return 0
+        return 0, 0.0
     ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)  # type, id1, id2 (centre), id3
     d1 = x[ta[:, 1] - 1] - x[ta[:, 2] - 1]
     d2 = x[ta[:, 3] - 1] - x[ta[:, 2] - 1]
@@ -159,10 +175,13 @@ def _clip_angles(lmp, model):
     th = np.arccos(np.clip((d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2), -1.0, 1.0))
     lo, hi = model.angle_limits
     hit = np.flatnonzero((th < lo) | (th > hi))
-    for t, i, j, k in ta[hit].tolist():
-        lmp.commands_list([f"group hlpm_clip id {i} {j} {k}", f"delete_bonds hlpm_clip angle {t} remove",
-                           "group hlpm_clip delete"])
-    return int(hit.size)
+    at = model.angle_types[0]  # every sector type has the same coefficients
+    if at.style == "cross":
+        e = at.kss * (r1[hit] - at.r0) * (r2[hit] - at.r0)
+    else:
+        e = 0.5 * at.beta * (th[hit] - at.theta0) ** 2
+    _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[hit].tolist()], last_special=False)
+    return int(hit.size), float(np.sum(e))
 
 
 @contextmanager

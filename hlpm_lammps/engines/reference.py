@@ -127,6 +127,8 @@ def run(model, outdir, progress=True, **_):
             row.append(-float(x[q] @ (imp.mass * imp.gravity)))
         if crushing:
             row.append(n_crushed)
+        if model.driver_checks:
+            row.append(field.released_driver)
         rows.append(row + [field.released])
 
     def write_frame(step):
@@ -161,7 +163,7 @@ def run(model, outdir, progress=True, **_):
             record(step, f, pe, sums)
         if step % dump_every == 0:
             write_frame(step)
-        if model.driver_checks and step % every_break == 0:  # the driver's checks, after the step's outputs
+        if model.driver_checks and step % every_break == 0 and step != model.n_steps:  # as the driver's checks
             changed = 0
             if crushing:
                 br = field.crush_bonds(x)

@@ -70,10 +70,12 @@ def broken_column(model):
 
 def series_columns(model):
     """Column names of series.dat after TimeStep, in order (both engines write these); v_ncomp
-    counts the bonds broken in compression (set by the driver, see engines/lammps.py)."""
+    counts the bonds broken in compression, v_edriver the energy (J) the compression and angle
+    checks removed (both set by the driver, see engines/lammps.py)."""
     return (["v_t", "c_ekin", "c_epot", broken_column(model)] + load_columns(model)
             + [c for c, _ in probe_columns(model)] + [c for c, _ in impactor_columns(model)]
-            + (["v_ncomp"] if model.compressive_failure else []))
+            + (["v_ncomp"] if model.compressive_failure else [])
+            + (["v_edriver"] if model.driver_checks else []))
 
 
 TABLE_FILE = "bonds.table"
@@ -225,6 +227,8 @@ def render(model):
         for t, bt in enumerate(model.bond_types):
             name = "brk" if t == 0 else f"brk{t + 1}"
             breaks.append(f"fix             {name} all bond/break {case.interaction.break_every} {t + 1} {_num(bt.r_break)}")
+        if model.driver_checks:
+            breaks.append("variable        edriver equal 0.0  # J held by what the driver's checks removed (set by it)")
         if model.angle_limits is not None:
             lo, hi = (math.degrees(a) for a in model.angle_limits)
             breaks.append(f"# angle limits [{lo:g}, {hi:g}] deg: the Python driver deletes the angles outside them after")
