@@ -16,7 +16,7 @@ import numpy as np
 from . import materials
 
 LATTICES = ("chain", "triangular", "cubic_fd")
-LAWS = ("alpha", "alpha_beta", "alpha_cross", "two_layer", "lj", "table")
+LAWS = ("alpha", "alpha_beta", "alpha_cross", "two_layer", "lj", "table", "quartic")
 LOAD_KINDS = ("fixed", "traction", "velocity", "initial_velocity")
 FACES = ("left", "right", "bottom", "top", "back", "front", "all")
 METRICS = ("wave_speed", "spall", "fracture", "impact")

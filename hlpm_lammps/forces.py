@@ -8,6 +8,8 @@ reference integrator, the statics/calibration and the numerical stability limit.
 
 import numpy as np
 
+from .potentials import quartic_energy_force
+
 
 def _scatter(n, idx, w):
     return np.bincount(idx, w, minlength=n)
@@ -43,6 +45,7 @@ class BondForces:
         self.K = np.array([bt.k / 2.0 for bt in self.types])[self.btype]
         self.r0 = np.array([bt.r0 for bt in self.types])[self.btype]
         self.tabulated = any(bt.table is not None for bt in self.types)
+        self.quartic = any(bt.quartic is not None for bt in self.types)
         self._index()
 
     def _index(self):
@@ -52,15 +55,18 @@ class BondForces:
     def _law(self, r, btype, K, r0):
         """Per-bond energy (J) and fbond = F / r (N/m) of bonds of lengths r (m), LAMMPS' formulas
         (harmonic: E = K dr^2, fbond = -2 K dr / r; table: fbond = mdu / r)."""
-        if not self.tabulated:
+        if not self.tabulated and not self.quartic:
             dr = r - r0
             rk = K * dr
             return rk * dr, -2.0 * rk / r
         u, fbond = np.empty_like(r), np.empty_like(r)
         for t, bt in enumerate(self.types):
             sel = btype == t
-            u[sel], mdu = bt.table.lookup(r[sel])
-            fbond[sel] = mdu / r[sel]
+            if bt.quartic is not None:
+                u[sel], fbond[sel] = quartic_energy_force(bt.quartic, r[sel])
+            else:
+                u[sel], mdu = bt.table.lookup(r[sel])
+                fbond[sel] = mdu / r[sel]
         return u, fbond
 
     def compute(self, x, f):
@@ -322,6 +328,14 @@ class ForceField:
                 continue
             cand = np.flatnonzero((b.btype == t) & (rsq > bt.r_break * bt.r_break))
             if cand.size == 0:
+                continue
+            if bt.quartic is not None:  # bond_style quartic: every bond past Rc, in its force pass
+                pairs = b.pairs[cand]
+                broken.append(pairs)
+                self.released += float(np.sum(b.energy_of(x, cand)))
+                rsq = rsq[b.remove(cand)]
+                if self.contact is not None:
+                    self.contact.invalidate()
                 continue
             order = cand[np.lexsort((cand, -rsq[cand]))]
             ranks = np.arange(order.size)

@@ -26,6 +26,7 @@ class BondType:
     r_break: float | None  # m, None: unbreakable
     table: object = None  # tables.BondTable for tabulated laws (bond_style table), else harmonic
     r_compress: float | None = None  # m, None: no compressive failure
+    quartic: tuple | None = None  # bond_style quartic (K J/m^4, B1 m, B2 m, Rc m, U0 J): breaks itself at Rc
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,7 @@ class Model:
     impactor: object = None  # Impactor or None
     supports: list = field(default_factory=list)  # Support
     angle_limits: tuple | None = None  # (theta_c, theta_t) rad: an angle outside them loses its term
+    deck_length: float = 1.0  # LAMMPS length units per metre in data.lmp / in.lmp (1: SI)
     info: dict = field(default_factory=dict)
 
     @property
@@ -151,7 +153,7 @@ class Model:
 def _law(material, spec, interaction):
     """(bond shells in units of r0, their k in N/m, the AngleType of the 60-degree angles or None)."""
     law = interaction.law
-    if law in ("alpha", "lj", "table"):
+    if law in ("alpha", "lj", "table", "quartic"):
         ks = potentials.alpha_stiffness(material, spec)
         return list(lat.SHELLS[spec.kind]), ks, None
     if law == "alpha_beta":
@@ -209,6 +211,15 @@ def _omega_max(model, spec, ks, angle):
     if law in ("lj", "table"):
         k_max = max(_table_stiffness(bt, model.case) for bt in model.bond_types)
         return potentials.lattice_omega_max(spec.kind, k_max, m)
+    if law == "quartic":
+        # d2E/dr2 = K (12 u^2 - 6 (B1 + B2) u + 2 B1 B2) grows in compression: take it at the
+        # strain -dt_compression (as for the tabulated laws)
+        def stiffest(bt):
+            K, b1, b2, rc, _ = bt.quartic
+            u = bt.r0 * (1.0 - model.case.interaction.dt_compression) - rc
+            return K * (12 * u * u - 6 * (b1 + b2) * u + 2 * b1 * b2)
+
+        return potentials.lattice_omega_max(spec.kind, max(stiffest(bt) for bt in model.bond_types), m)
     if law == "two_layer":
         r0 = spec.r0
         first = [(r0 * math.cos(a), r0 * math.sin(a)) for a in (0, math.pi / 3, 2 * math.pi / 3)]
@@ -224,6 +235,33 @@ def _omega_max(model, spec, ks, angle):
         # stiffness = B^T (k I + K_ss A) B <= (k + 4 K_ss) B^T B (|eig A| <= 4): a bound on the alpha one
         return math.sqrt(6.0 * (ks[0] + 4.0 * angle.kss) / m)
     raise ValueError(law)
+
+
+QUARTIC_DECK_LENGTH = 1.0e6  # quartic decks measure lengths in micrometres (see _quartic_restrictions)
+
+
+def _quartic_restrictions(case, eps):
+    """``bond_style quartic``'s LAMMPS restrictions, as case errors before anything runs.
+
+    It adds an LJ core with sigma = epsilon = 1 *in the deck's units* below r = 2^(1/6): in SI
+    every millimetre bond would sit deep inside it, so quartic decks measure lengths in
+    micrometres (the core then acts below 1.1e-6 m, never in a lattice of r0 >= 1e-5 m).  It
+    refuses angles and needs special_bonds 1 1 1 (bonded pairs keep their pair term, which the
+    bond subtracts); it breaks a bond itself, at every force evaluation, once r > Rc."""
+    inter = case.interaction
+    if eps is None:
+        raise CaseError("interaction.law = 'quartic': its polynomial ends at Rc = r0 (1 + eps_max): "
+                        "set material.sigma_ts or eps_max")
+    if inter.break_every != 1:
+        raise CaseError("interaction.law = 'quartic': bond_style quartic breaks bonds at every step; "
+                        "interaction.break_every must be 1")
+    if inter.eps_compression is not None:
+        raise CaseError("interaction.law = 'quartic': no compression threshold (not implemented with quartic bonds)")
+    if case.lattice.r0 < 1e-5:
+        raise CaseError(f"lattice.r0 = {case.lattice.r0:g} m: quartic decks in micrometres need r0 >= 1e-5 m "
+                        "to keep bond_style quartic's LJ core (sigma = 1 length unit) inert")
+    if case.impactor is not None or case.supports:
+        raise CaseError("interaction.law = 'quartic': impactors and supports are not implemented with quartic bonds")
 
 
 def impact_axis(gravity, velocity):
@@ -253,6 +291,8 @@ def build_model(case):
     """Build the :class:`Model` of a validated case (vectorised; ~seconds for 1e6 particles)."""
     material = case.material.material()
     spec = case.lattice
+    if case.interaction.law == "quartic":  # before any site is made (its polynomial needs eps even unbroken)
+        _quartic_restrictions(case, material.failure_strain)
     shells, ks, angle = _law(material, spec, case.interaction)
     pts, body, pairs, types, angles = [], [], [], [], []
     offset = 0
@@ -274,9 +314,11 @@ def build_model(case):
         raise CaseError("material: breaking needs sigma_ts or eps_max (or set interaction.breaking = false)")
     tabs = _tables(case, material, shells, ks, eps)
     eps_c = case.interaction.eps_compression
+    quartic = case.interaction.law == "quartic"
     bond_types = [
         BondType(k, s * spec.r0, None if eps is None else s * spec.r0 * (1.0 + eps), tab,
-                 None if eps_c is None else s * spec.r0 * (1.0 - eps_c))
+                 None if eps_c is None else s * spec.r0 * (1.0 - eps_c),
+                 potentials.quartic_constants(k, s * spec.r0, material.failure_strain) if quartic else None)
         for k, s, tab in zip(ks, shells, tabs)
     ]
     m = potentials.particle_mass(material, spec)
@@ -304,7 +346,10 @@ def build_model(case):
         angle_limits=None if case.interaction.angle_limits is None else tuple(
             math.radians(a) for a in case.interaction.angle_limits),
         contact=ContactLaw(case.interaction.contact_stiffness * ks[0], spec.r0) if case.interaction.contact else None,
+        deck_length=QUARTIC_DECK_LENGTH if quartic else 1.0,
         info={"law": case.interaction.law, "k_N_per_m": ks, "mass_kg": m, "eps_max": eps,
+              **({"quartic_implied_strength_Pa": 4.0 / 27.0 * material.E * material.failure_strain,
+                  "quartic_U0_J": [bt.quartic[4] for bt in bond_types]} if quartic else {}),
               **({"beta_J_per_rad2": angle.beta} if angle is not None and angle.style == "harmonic" else {}),
               **({"kss_N_per_m": angle.kss} if angle is not None and angle.style == "cross" else {}),
               **(potentials.lj_strength(material.E, case.interaction.p, case.interaction.q)

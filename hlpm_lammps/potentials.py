@@ -151,6 +151,29 @@ def lj_constants(k, r0, p, q):
     return G, G * r0 ** (q - p)
 
 
+def quartic_constants(k, r0, eps):
+    """``bond_style quartic`` coefficients (K, B1, B2, Rc, U0) of a bond of stiffness k (N/m) at r0
+    (m) that breaks at Rc = r0 (1 + eps): E = K u^2 (u - B1)(u - B2) + U0, u = r - Rc.
+
+    B2 = 0 makes Rc a triple root (the force falls to zero there smoothly, as u^2); equilibrium at
+    u0 = r0 - Rc gives B1 = 4 u0 / 3, the stiffness k there gives K = k / (4 u0^2), and E(r0) = 0
+    gives U0 = K u0^4 / 3.  The force F = -4 K u^2 (u - u0) peaks at u = 2 u0 / 3 (strain eps / 3)
+    at (4/27) k eps r0: the law's strength is 4/27 of the linear law's breaking force (reported).
+    """
+    u0 = -eps * r0
+    K = k / (4.0 * u0 * u0)
+    return K, 4.0 * u0 / 3.0, 0.0, r0 * (1.0 + eps), K * u0**4 / 3.0
+
+
+def quartic_energy_force(coeffs, r):
+    """Energy (J) and fbond = F / r (N/m, > 0 repulsive) of ``bond_style quartic``'s polynomial
+    (LAMMPS: fbond = -K / r (u^2 (ra + rb) + 2 u ra rb), ra = u - B1, rb = u - B2)."""
+    K, b1, b2, rc, u0 = coeffs
+    u = r - rc
+    ra, rb = u - b1, u - b2
+    return K * u * u * ra * rb + u0, -K / r * (u * u * (ra + rb) + 2.0 * u * ra * rb)
+
+
 def lj_strength(E, p, q):
     """Strength implied by the LJ-type law: inflection strain r_d/r0 - 1 and sigma_TS (Pa).
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError, dumps_toml
-from .io.deck import probe_columns, series_columns
+from .io.deck import probe_columns, series_columns, series_length_powers
 
 
 def atomic_write_text(path, text):
@@ -114,6 +114,9 @@ def model_info(model):
                       "position_m": sp.position.tolist(), "contact_k_N_per_m": sp.k, "contact_cut_m": sp.r_cut}
                      for i, sp in enumerate(model.supports)],
         "r0_m": model.case.lattice.r0,
+        "deck_length_per_m": model.deck_length,
+        "law_info": model.info,  # the law's constants and, for lj and quartic, the strength it implies
+        "series_length_powers": series_length_powers(model),
         "bodies": [
             {"name": b.name, "first_id": int(np.flatnonzero(model.body == i)[0]) + 1,
              "last_id": int(np.flatnonzero(model.body == i)[-1]) + 1}

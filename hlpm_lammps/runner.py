@@ -51,6 +51,6 @@ def write_deck(case, outdir):
     model = build_model(case)
     outdir = Path(outdir)
     prepare(outdir, model)
-    write_data(model, outdir / "data.lmp")
+    write_data(model, outdir / "data.lmp", model.deck_length)
     _write(model, outdir)
     return model

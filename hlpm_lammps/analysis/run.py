@@ -86,6 +86,11 @@ def analyse(rundir, engine=None, wall_s=None):
     if (rundir / "engine.json").exists():
         meta = json.loads((rundir / "engine.json").read_text())
     engine = engine or meta.get("engine", "lammps")
+    if engine == "lammps" and info.get("deck_length_per_m", 1.0) != 1.0:
+        # a deck in rescaled lengths run by plain lmp -in (the driver converts its own runs)
+        from ..io.dump import outputs_to_si
+
+        outputs_to_si(rundir, info["deck_length_per_m"], info["series_length_powers"])
     if wall_s is None:
         wall_s = meta.get("wall_s")
     if wall_s is None:
@@ -102,7 +107,10 @@ def analyse(rundir, engine=None, wall_s=None):
     else:
         k, rb, r0 = info["k_N_per_m"][0], info["r_break_m"][0], info["r0_m"]
         per_bond = 0.5 * k * (rb - r0) ** 2 if rb is not None else 0.0
-        released, how = series[broken_col] * per_bond, "estimated: k/2 (r_break - r0)^2 per broken bond"
+        how = "estimated: k/2 (r_break - r0)^2 per broken bond"
+        if "quartic_U0_J" in info.get("law_info", {}):  # a quartic bond holds U0 at Rc, where its force is zero
+            per_bond, how = info["law_info"]["quartic_U0_J"][0], "estimated: U0 (the quartic's energy at Rc) per broken bond"
+        released = series[broken_col] * per_bond
         if "v_edriver" in series:  # what the driver's checks removed, counted exactly by the driver
             released = released + series["v_edriver"]
             if "v_ncomp" in series:

@@ -16,7 +16,8 @@ import numpy as np
 
 from . import Result
 from .. import _mpi
-from ..io.deck import TABLE_FILE, render, split_run, tabulated, write_tables
+from ..io.deck import TABLE_FILE, render, series_length_powers, split_run, tabulated, write_tables
+from ..io.dump import outputs_to_si
 from ..io.lammps_data import write_data
 
 from tqdm import tqdm
@@ -62,7 +63,7 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
     try:
         if rank == 0 and write_inputs:
             outdir.mkdir(parents=True, exist_ok=True)
-            write_data(model, outdir / "data.lmp")
+            write_data(model, outdir / "data.lmp", model.deck_length)
             text = write_deck(model, outdir)
         else:
             text = render(model)
@@ -101,11 +102,13 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
             wall = time.perf_counter() - t0
             bar.close()
             n = lmp.get_natoms()
-            x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3)
-            v = np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3)
+            s = model.deck_length
+            x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3) / s
+            v = np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3) / s
             nb, b = lmp.gather_bonds()  # (count, flat ctypes array of type, id1, id2)
-            flat = np.ctypeslib.as_array(b)[: 3 * nb] if nb else np.zeros(0, np.int64)
-            bonds = np.sort(flat.astype(np.int64).reshape(-1, 3)[:, 1:] - 1, axis=1)
+            flat = np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3) if nb else np.zeros((0, 3), np.int64)
+            flat = flat[flat[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
+            bonds = np.sort(flat[:, 1:] - 1, axis=1)
             bonds = bonds[np.lexsort((bonds[:, 1], bonds[:, 0]))]
             n_angles = int(lmp.extract_global("nangles"))
             na, a = lmp.gather_angles() if n_angles else (0, None)
@@ -118,6 +121,8 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
             lmp.command("log none")
     finally:
         lmp.close()
+    if rank == 0:
+        outputs_to_si(outdir, model.deck_length, series_length_powers(model))
     extra = {}
     q = model.n_particles
     if model.impactor is not None:
@@ -189,7 +194,7 @@ def _set_up(model, outdir):
     """A LAMMPS instance with the model's deck set up (data.lmp and in.lmp written to outdir)."""
     outdir = Path(outdir).resolve()
     outdir.mkdir(parents=True, exist_ok=True)
-    write_data(model, outdir / "data.lmp")
+    write_data(model, outdir / "data.lmp", model.deck_length)
     setup, _ = split_run(write_deck(model, outdir))
     lmp = new_lammps()
     try:
@@ -205,7 +210,7 @@ def initial_forces(model, outdir):
     with _set_up(model, outdir) as lmp:
         lmp.command("run 0 post no")
         n = lmp.get_natoms()
-        return np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3)
+        return np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3) / model.deck_length
 
 
 def bond_local(model, outdir):
@@ -222,7 +227,8 @@ def bond_local(model, outdir):
         ids = np.array(lmp.numpy.extract_compute("bla", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY), float).astype(np.int64)
     ids = np.sort(ids, axis=1)
     order = np.lexsort((ids[:, 1], ids[:, 0]))
-    return ids[order], vals[order, 0], vals[order, 1], vals[order, 2]
+    s = model.deck_length
+    return ids[order], vals[order, 0] / s, vals[order, 1] / s, vals[order, 2] / s**2
 
 
 def info():

@@ -43,7 +43,8 @@ def probe_columns(model):
     for p, probe in enumerate(model.probes):
         pid = probe.index + 1
         for a, ax in enumerate(axes):
-            out.append((f"v_pr{p}u{ax}", f"variable        pr{p}u{ax} equal {ax}[{pid}]-({_num(probe.position[a])})"))
+            out.append((f"v_pr{p}u{ax}", f"variable        pr{p}u{ax} equal "
+                                         f"{ax}[{pid}]-({_num(probe.position[a] * model.deck_length)})"))
         for ax in axes:
             out.append((f"v_pr{p}v{ax}", f"variable        pr{p}v{ax} equal v{ax}[{pid}]"))
     return out
@@ -65,7 +66,8 @@ def broken_column(model):
     types, or a zero when breaking is off."""
     if not model.case.interaction.breaking:
         return "v_nobreak"
-    return "f_brk[2]" if len(model.bond_types) == 1 and not model.compressive_failure else "v_nbroken"
+    single = len(model.bond_types) == 1 and not model.compressive_failure and model.bond_types[0].quartic is None
+    return "f_brk[2]" if single else "v_nbroken"
 
 
 def series_columns(model):
@@ -78,6 +80,19 @@ def series_columns(model):
             + (["v_edriver"] if model.driver_checks else []))
 
 
+def series_length_powers(model):
+    """Power of the deck's length unit in each series column (energies 2; lengths, velocities and
+    forces 1; time and counts 0): the SI value is the deck's over deck_length ** power."""
+    def power(name):
+        if name in ("c_ekin", "c_epot", "f_impg", "v_edriver") or (name.startswith("f_load") and "[" not in name):
+            return 2
+        if name.startswith(("f_load", "v_pr", "v_imp")):
+            return 1
+        return 0
+
+    return {c: power(c) for c in series_columns(model)}
+
+
 TABLE_FILE = "bonds.table"
 
 
@@ -86,6 +101,13 @@ def tabulated(model):
 
 
 def _bond_lines(model):
+    if model.bond_types[0].quartic is not None:
+        s = model.deck_length
+        lines = ["bond_style      quartic"]
+        for t, bt in enumerate(model.bond_types):
+            K, b1, b2, rc, u0 = bt.quartic  # energy/length^4, lengths, energy: scaled to the deck's lengths
+            lines.append(f"bond_coeff      {t + 1} {_num(K / s**2)} {_num(b1 * s)} {_num(b2 * s)} {_num(rc * s)} {_num(u0 * s**2)}")
+        return lines
     if tabulated(model):
         n = model.bond_types[0].table.n
         return ["bond_style      table linear " + str(n)] + [
@@ -114,9 +136,11 @@ def _pair_lines(model):
     its tangential drag as ``dpd/ext/tstat`` at zero temperature on the 1-2 pair (hybrid/overlay)."""
     lines = []
     rigid = model.rigid
-    if model.contact is None and not rigid:
+    quartic = model.bond_types[0].quartic is not None
+    if model.contact is None and not rigid and not quartic:
         return lines
-    r0 = model.case.lattice.r0
+    s = model.deck_length  # pair K (energy / length^2) is the same in any length unit; cut-offs scale
+    r0 = model.case.lattice.r0 * s
     drag = no_slip(model)
     hc = "harmonic/cut " if drag else ""
     lines.append("# contact: unbonded pairs closer than the cut-off repel, E = K (rc - r)^2 (bonded pairs excluded)")
@@ -128,14 +152,17 @@ def _pair_lines(model):
         lines.append("pair_style      harmonic/cut")
     lines.append(f"pair_coeff      * * {hc}0.0 {_num(r0)}")
     if model.contact is not None:
-        lines.append(f"pair_coeff      1 1 {hc}{_num(model.contact.k / 2.0)} {_num(model.contact.r_cut)}")
+        lines.append(f"pair_coeff      1 1 {hc}{_num(model.contact.k / 2.0)} {_num(model.contact.r_cut * s)}")
     for t, r in enumerate(rigid):
         lines.append(f"pair_coeff      1 {t + 2} {hc}{_num(r.k / 2.0)} {_num(r.r_cut)}")
     if drag:
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {_num(model.impactor.gamma_t)} 0.0 0.0 {_num(model.impactor.r_cut)}")
     if model.contact is None:
         lines.append("neigh_modify    exclude type 1 1")
-    lines.append("special_bonds   lj 0 1 1")
+    if quartic:  # bond_style quartic's requirement; each intact bond subtracts its pair's pair term
+        lines.append("special_bonds   lj 1 1 1")
+    else:
+        lines.append("special_bonds   lj 0 1 1")
     return lines
 
 
@@ -200,8 +227,9 @@ def comm_cutoff(model, skin):
 def render(model):
     """Return the text of in.lmp for the model."""
     case = model.case
+    sl = model.deck_length  # deck length units per m: lengths, velocities and forces scale with it
     r0 = case.lattice.r0
-    skin = 0.3 * r0
+    skin = 0.3 * r0 * sl
     groups, loads = [], []
     for i, load in enumerate(model.loads):
         g = f"g_load{i}"
@@ -210,20 +238,29 @@ def render(model):
             f = load.force
             if not np.allclose(f, f[0], rtol=0, atol=0):
                 raise ValueError("traction forces must be uniform on a face")
-            fx, fy, fz = f[0]
+            fx, fy, fz = f[0] * sl
             loads.append(f"fix             load{i} {g} addforce {_num(fx)} {_num(fy)} {_num(fz)}")
         elif load.kind in ("fixed", "velocity"):
-            v = load.velocity
+            v = load.velocity * sl
             comps = ["0.0" if ax in load.dofs else "NULL" for ax in "xyz"]
             vel = [_num(v[a]) if ax in load.dofs else "NULL" for a, ax in enumerate("xyz")]
             loads.append(f"velocity        {g} set {' '.join(vel)} sum no units box")
             loads.append(f"fix             load{i} {g} setforce {' '.join(comps)}")
         elif load.kind == "initial_velocity":
-            v = load.velocity
+            v = load.velocity * sl
             loads.append(f"velocity        {g} set {_num(v[0])} {_num(v[1])} {_num(v[2])} sum no units box")
     brk = case.interaction.breaking
     breaks = []
-    if brk:
+    if model.bond_types[0].quartic is not None and not brk:
+        from ..case import CaseError
+
+        raise CaseError("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past Rc "
+                        "whatever the case says; set interaction.breaking = true to run it in LAMMPS")
+    if brk and model.bond_types[0].quartic is not None:
+        breaks += ["# bond_style quartic breaks a bond itself (type 0) once r > Rc: count the bonds left",
+                   "compute         nbsum all reduce sum c_nb",
+                   f"variable        nbroken equal round(({2 * model.n_bonds}-c_nbsum)/2)"]
+    elif brk:
         for t, bt in enumerate(model.bond_types):
             name = "brk" if t == 0 else f"brk{t + 1}"
             breaks.append(f"fix             {name} all bond/break {case.interaction.break_every} {t + 1} {_num(bt.r_break)}")
@@ -255,7 +292,10 @@ def render(model):
             + _pair_lines(model)
         ),
         skin=_num(skin),
-        comm_cutoff=_num(comm_cutoff(model, skin)),
+        comm_cutoff=_num(comm_cutoff(model, skin / sl) * sl),
+        units_note=("SI (m, kg, s, N, Pa, J)" if sl == 1.0 else
+                    f"SI but lengths in units of {1.0 / sl:g} m (velocities, forces x {sl:g}, energies x {sl * sl:g}), "
+                    "so bond_style quartic's built-in LJ core (sigma = 1 length unit) stays inert"),
         comm_vel=" vel yes" if no_slip(model) else "",
         dt=_num(model.dt),
         groups="\n".join(groups) or "# (none)",
@@ -264,7 +304,9 @@ def render(model):
         break_commands="\n".join(breaks),
         probe_variables="\n".join(cmd for _, cmd in probe_columns(model) + impactor_columns(model) if cmd),
         impactor_commands=_impactor_commands(model),
-        neigh_style=("nsq" if model.n_particles < 2000 else "multi") if model.rigid else "bin",
+        # rigid particles are far bigger than r0; a quartic chain's pair list lives in a box one r0 wide
+        neigh_style=("nsq" if model.n_particles < 2000 else "multi") if model.rigid or (
+            model.bond_types[0].quartic is not None and model.case.lattice.kind == "chain") else "bin",
         series_every=case.outputs.series_every,
         series_values=" ".join(cols),
         dump_every=case.outputs.dump_every,

@@ -75,3 +75,29 @@ def write_dump_frame(fh, step, box, columns, bounds="ss ss pp"):
     fmt = " ".join("%d" if nm in ints else "%.17g" for nm in names) + "\n"
     arr = np.column_stack([columns[nm] for nm in names]).astype(float)
     fh.write((fmt * n) % tuple(arr.ravel().tolist()))
+
+
+SI_MARKER = "outputs_si"
+
+
+def outputs_to_si(rundir, length, powers):
+    """Rewrite series.dat and dump.lammpstrj of a deck in rescaled lengths (length units per m)
+    into SI, once (a marker file records it).  powers: series column -> power of the length unit."""
+    from pathlib import Path
+
+    rundir = Path(rundir)
+    if length == 1.0 or (rundir / SI_MARKER).exists():
+        return
+    s = read_series(rundir / "series.dat")
+    names = list(s)
+    rows = np.column_stack([s[c] / length ** powers.get(c, 0) for c in names])
+    write_series(rundir / "series.dat", names, rows)
+    dump = rundir / "dump.lammpstrj"
+    if dump.exists():
+        frames = list(iter_dump(dump))
+        with open(dump, "w") as fh:
+            for step, box, cols in frames:
+                for c in ("x", "y", "z", "vx", "vy", "vz"):
+                    cols[c] = cols[c] / length
+                write_dump_frame(fh, step, box / length, cols)
+    (rundir / SI_MARKER).write_text(f"series.dat and dump.lammpstrj converted to SI from lengths in {1 / length:g} m\n")

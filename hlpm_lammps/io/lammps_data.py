@@ -14,19 +14,20 @@ def _rows(fmt, arr):
     return (fmt * len(arr)) % tuple(np.asarray(arr, float).ravel().tolist())
 
 
-def write_data(model, path):
+def write_data(model, path, length=1.0):
+    """length: data-file length units per metre (the deck's, model.deck_length; 1 = SI)."""
     n, m = model.n_particles, model.n_bonds
     rigid = model.rigid
-    allpos = np.vstack([model.positions] + [r.position[None, :] for r in rigid])
+    allpos = np.vstack([model.positions] + [r.position[None, :] for r in rigid]) * length
     lo = allpos.min(axis=0)
     hi = allpos.max(axis=0)
-    r0 = model.case.lattice.r0
+    r0 = model.case.lattice.r0 * length
     pad = np.array([r0, r0, r0])
     if model.dimension == 2:
         lo[2], hi[2], pad[2] = -0.5 * r0, 0.5 * r0, 0.0
     lo, hi = lo - pad, hi + pad
     head = [
-        f"hlpm_lammps data file: case {model.case.name} (units si)",
+        f"hlpm_lammps data file: case {model.case.name} (units si" + (f", lengths in {1 / length:g} m)" if length != 1 else ")"),
         "",
         f"{n + len(rigid)} atoms",
         f"{m} bonds",
@@ -49,13 +50,13 @@ def write_data(model, path):
         "",
     ]
     ids = np.arange(1, n + 1)
-    atoms = np.column_stack([ids, model.body + 1, np.ones(n), model.positions])
+    atoms = np.column_stack([ids, model.body + 1, np.ones(n), allpos[:n]])
     bonds = np.column_stack([np.arange(1, m + 1), model.bond_type + 1, model.bonds + 1])
     with open(path, "w") as fh:
         fh.write("\n".join(head))
         fh.write(_rows("%d %d %d %.17g %.17g %.17g\n", atoms))
         for t, r in enumerate(rigid):
-            fh.write(_rows("%d %d %d %.17g %.17g %.17g\n", np.array([[n + 1 + t, 0, t + 2, *r.position]])))
+            fh.write(_rows("%d %d %d %.17g %.17g %.17g\n", np.array([[n + 1 + t, 0, t + 2, *allpos[n + t]]])))
         if m:
             fh.write("\nBonds\n\n")
             fh.write(_rows("%d %d %d %d\n", bonds))
