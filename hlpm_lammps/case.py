@@ -194,11 +194,6 @@ class InteractionSpec:
         if eps_c is not None and not breaking:
             raise CaseError("interaction.eps_compression: needs interaction.breaking = true")
         law = _choice(d, "law", w, LAWS, "alpha")
-        if eps_c is not None and law in ("alpha_beta", "alpha_cross"):
-            raise CaseError(f"interaction.eps_compression with law = '{law}': the driver deletes a crushed bond with "
-                            "delete_bonds, which leaves the bond's angles in place (fix bond/break, which would remove "
-                            "them, breaks in tension only); the compression threshold works with the axial laws "
-                            "(alpha, two_layer, lj, table)")
         limits = _vector(d, "angle_limits", w, n=(2,))
         if limits is not None:
             if law not in ("alpha_beta", "alpha_cross"):

@@ -355,7 +355,8 @@ def build_model(case):
               **(potentials.lj_strength(material.E, case.interaction.p, case.interaction.q)
                  if case.interaction.law == "lj" else {})},
     )
-    if model.angle_limits is not None:  # one angle type per sector, same coefficients (see lat.angle_sectors)
+    if angle is not None and (model.angle_limits is not None or case.interaction.eps_compression is not None):
+        # the driver deletes single angles: one angle type per sector, same coefficients (lat.angle_sectors)
         model.angle_type = lat.angle_sectors(positions, angles)
         model.angle_types = [angle] * 6
     if case.impactor is not None:

@@ -75,13 +75,28 @@ def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
     assert np.allclose(ref["v_edriver"], lmp["v_edriver"], rtol=1e-9, atol=1e-12 * ref["v_edriver"].max())
 
 
-@pytest.mark.parametrize("overrides,message", [
-    (("interaction.law='alpha_beta'", "material.nu=0.21"), r"leaves the bond.s angles in place"),
-    (("interaction.breaking=false",), r"needs interaction\.breaking = true"),
-])
-def test_compression_threshold_errors(overrides, message):
-    with pytest.raises(CaseError, match=message):
-        model("wave_2d_dynamic", "interaction.eps_compression=0.05", *overrides)
+def test_compression_with_angles_identical_on_both_engines(tmp_path):
+    """alpha-beta strip (16 rows) driven at 60 m/s with eps_compression = 0.03: a crushed bond takes
+    its angles with it on both engines (the driver deletes them one corner at a time: angle types
+    are sectors); same broken bonds, same surviving angles."""
+    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
+              "interaction.eps_compression=0.03", "geometry.bodies.0.size=[0.127, 0.012991]")
+    assert len(m.angle_types) == 6
+    res = {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ENGINES}
+    crushed = {e: read_series(tmp_path / e / "series.dat")["v_ncomp"][-1] for e in ENGINES}
+    assert crushed["reference"] == crushed["lammps"] > 0
+    sets = {e: set(map(tuple, r.bonds.tolist())) for e, r in res.items()}
+    assert sets["reference"] == sets["lammps"]
+    assert _angle_set(res["reference"].extra["angles"]) == _angle_set(res["lammps"].extra["angles"])
+    # every surviving angle has both of its bonds
+    intact = sets["reference"]
+    assert all((min(a, c), max(a, c)) in intact and (min(c, b), max(c, b)) in intact
+               for a, c, b in res["reference"].extra["angles"].tolist())
+
+
+def test_compression_threshold_errors():
+    with pytest.raises(CaseError, match=r"needs interaction\.breaking = true"):
+        model("wave_2d_dynamic", "interaction.eps_compression=0.05", "interaction.breaking=false")
 
 
 def test_deck_states_the_driver_applies_it():

@@ -148,9 +148,9 @@ def _delete(lmp, commands, last_special):
 
 
 def _crush(lmp, model, x):
-    """The compression check: delete every bond shorter than its type's r_compress (all ranks
-    gather the same bonds and positions and issue the same commands).  Returns how many, and the
-    energy (J) they held."""
+    """The compression check: delete every bond shorter than its type's r_compress, and the angles
+    on it, as fix bond/break would (all ranks gather the same bonds and positions and issue the
+    same commands).  Returns how many bonds, and the energy (J) they and their angles held."""
     nb, b = lmp.gather_bonds()
     if not nb:
         return 0, 0.0
@@ -161,6 +161,17 @@ def _crush(lmp, model, x):
     hit = np.flatnonzero(rsq < rc[tb[:, 0]] ** 2)
     energy = sum(float(np.sum(_bond_energy(model.bond_types[t - 1], np.sqrt(rsq[hit][tb[hit, 0] == t]))))
                  for t in np.unique(tb[hit, 0]))
+    if hit.size and model.angle_types:
+        # the angles on a crushed bond first (angle types are sectors: one corner per delete_bonds)
+        na, a = lmp.gather_angles()
+        ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)
+        n = len(x) + 1
+        key = lambda p, q: np.minimum(p, q) * n + np.maximum(p, q)  # noqa: E731
+        dead = key(tb[hit, 1], tb[hit, 2])
+        on = np.isin(key(ta[:, 1], ta[:, 2]), dead) | np.isin(key(ta[:, 2], ta[:, 3]), dead)
+        e, _ = _angle_energy(model, x, ta[on])
+        energy += float(np.sum(e))
+        _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[on].tolist()], last_special=False)
     _delete(lmp, [(f"{i} {j}", f"bond {t}") for t, i, j in tb[hit].tolist()], last_special=True)
     return int(hit.size), energy
 
@@ -173,20 +184,25 @@ def _clip_angles(lmp, model, x):
     if not na:
         return 0, 0.0
     ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)  # type, id1, id2 (centre), id3
+    e, th = _angle_energy(model, x, ta)
+    lo, hi = model.angle_limits
+    hit = np.flatnonzero((th < lo) | (th > hi))
+    _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[hit].tolist()], last_special=False)
+    return int(hit.size), float(np.sum(e[hit]))
+
+
+def _angle_energy(model, x, ta):
+    """Energies (J) and angles (rad) of angles (type, id1, centre id, id3), the deck's angle_style
+    formulas (every sector type has the same coefficients)."""
     d1 = x[ta[:, 1] - 1] - x[ta[:, 2] - 1]
     d2 = x[ta[:, 3] - 1] - x[ta[:, 2] - 1]
     r1 = np.sqrt(d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1] + d1[:, 2] * d1[:, 2])
     r2 = np.sqrt(d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2])
     th = np.arccos(np.clip((d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2), -1.0, 1.0))
-    lo, hi = model.angle_limits
-    hit = np.flatnonzero((th < lo) | (th > hi))
-    at = model.angle_types[0]  # every sector type has the same coefficients
+    at = model.angle_types[0]
     if at.style == "cross":
-        e = at.kss * (r1[hit] - at.r0) * (r2[hit] - at.r0)
-    else:
-        e = 0.5 * at.beta * (th[hit] - at.theta0) ** 2
-    _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[hit].tolist()], last_special=False)
-    return int(hit.size), float(np.sum(e))
+        return at.kss * (r1 - at.r0) * (r2 - at.r0), th
+    return 0.5 * at.beta * (th - at.theta0) ** 2, th
 
 
 @contextmanager
