@@ -164,16 +164,16 @@ class AngleForces:
 
     def energy_of(self, x, index):
         """Energies (J) of the angles ``index`` at positions x."""
-        d1, d2, _, _, r1, r2 = self._vectors(x, self.triplets[index])
         if self.cross:
+            _, _, _, _, r1, r2 = self._vectors(x, self.triplets[index])
             return self.K[index] * (r1 - self.r0[index]) * (r2 - self.r0[index])
-        c = np.sum(d1 * d2, axis=1) / (r1 * r2)
-        dtheta = np.arccos(np.clip(c, -1.0, 1.0)) - self.theta0[index]
+        dtheta = self.theta(x, index) - self.theta0[index]
         return self.K[index] * dtheta * dtheta
 
-    def theta(self, x):
-        """Angles (rad) of every triplet at positions x, as LAMMPS computes them (acos of the clipped cosine)."""
-        d1, d2, _, _, r1, r2 = self._vectors(x, self.triplets)
+    def theta(self, x, index=slice(None)):
+        """Angles (rad) of the triplets ``index`` (all by default) at positions x, as LAMMPS
+        computes them (acos of the clipped cosine)."""
+        d1, d2, _, _, r1, r2 = self._vectors(x, self.triplets[index])
         c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
         return np.arccos(np.clip(c, -1.0, 1.0))
 
@@ -330,28 +330,32 @@ class ForceField:
             if cand.size == 0:
                 continue
             if bt.quartic is not None:  # bond_style quartic: every bond past Rc, in its force pass
-                pairs = b.pairs[cand]
+                chosen = cand
+            else:
+                order = cand[np.lexsort((cand, -rsq[cand]))]
+                ranks = np.arange(order.size)
+                best = np.full(self.n, order.size)
+                np.minimum.at(best, b.i[order], ranks)
+                np.minimum.at(best, b.j[order], ranks)
+                chosen = order[(best[b.i[order]] == ranks) & (best[b.j[order]] == ranks)]
+            if chosen.size:
+                pairs, energy, keep = self._break(x, chosen)
                 broken.append(pairs)
-                self.released += float(np.sum(b.energy_of(x, cand)))
-                rsq = rsq[b.remove(cand)]
-                if self.contact is not None:
-                    self.contact.invalidate()
-                continue
-            order = cand[np.lexsort((cand, -rsq[cand]))]
-            ranks = np.arange(order.size)
-            best = np.full(self.n, order.size)
-            np.minimum.at(best, b.i[order], ranks)
-            np.minimum.at(best, b.j[order], ranks)
-            mutual = order[(best[b.i[order]] == ranks) & (best[b.j[order]] == ranks)]
-            if mutual.size:
-                pairs = b.pairs[mutual]
-                broken.append(pairs)
-                self.released += float(np.sum(b.energy_of(x, mutual)))
-                rsq = rsq[b.remove(mutual)]
-                self.released += self.angles.remove_with_bonds(pairs, x)
-                if self.contact is not None:
-                    self.contact.invalidate()
+                self.released += energy
+                rsq = rsq[keep]
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
+
+    def _break(self, x, index):
+        """Remove the bonds ``index`` and the angles on them, as fix bond/break does; returns
+        (their pairs, the energy (J) they held at x, the mask of the bonds kept)."""
+        b = self.bonds
+        pairs = b.pairs[index]
+        energy = float(np.sum(b.energy_of(x, index)))
+        keep = b.remove(index)
+        energy += self.angles.remove_with_bonds(pairs, x)
+        if self.contact is not None:
+            self.contact.invalidate()
+        return pairs, energy, keep
 
     def clip_angles(self, x, limits):
         """The angle-limit check (the LAMMPS driver's, with crush_bonds): every angular term whose
@@ -376,12 +380,7 @@ class ForceField:
         hit = np.flatnonzero(b.rsq(x) < rc * rc)
         if hit.size == 0:
             return np.zeros((0, 2), np.int64)
-        pairs = b.pairs[hit]
-        e = float(np.sum(b.energy_of(x, hit))) + 0.0
-        b.remove(hit)
-        e += self.angles.remove_with_bonds(pairs, x)
+        pairs, e, _ = self._break(x, hit)
         self.released += e
         self.released_driver += e
-        if self.contact is not None:
-            self.contact.invalidate()
         return pairs

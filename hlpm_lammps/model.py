@@ -112,7 +112,6 @@ class Model:
     impactor: object = None  # Impactor or None
     supports: list = field(default_factory=list)  # Support
     angle_limits: tuple | None = None  # (theta_c, theta_t) rad: an angle outside them loses its term
-    deck_length: float = 1.0  # LAMMPS length units per metre in data.lmp / in.lmp (1: SI)
     info: dict = field(default_factory=dict)
 
     @property
@@ -122,6 +121,16 @@ class Model:
         Particle i of this list has index n_particles + i, LAMMPS id n_particles + i + 1 and
         atom type i + 2."""
         return ([self.impactor] if self.impactor is not None else []) + list(self.supports)
+
+    @property
+    def quartic(self):
+        """Whether the bonds are ``bond_style quartic`` (its restrictions: _quartic_restrictions)."""
+        return self.bond_types[0].quartic is not None
+
+    @property
+    def deck_length(self):
+        """LAMMPS length units per metre in data.lmp and in.lmp: 1 (SI), micrometres for quartic."""
+        return QUARTIC_DECK_LENGTH if self.quartic else 1.0
 
     @property
     def compressive_failure(self):
@@ -346,7 +355,6 @@ def build_model(case):
         angle_limits=None if case.interaction.angle_limits is None else tuple(
             math.radians(a) for a in case.interaction.angle_limits),
         contact=ContactLaw(case.interaction.contact_stiffness * ks[0], spec.r0) if case.interaction.contact else None,
-        deck_length=QUARTIC_DECK_LENGTH if quartic else 1.0,
         info={"law": case.interaction.law, "k_N_per_m": ks, "mass_kg": m, "eps_max": eps,
               **({"quartic_implied_strength_Pa": 4.0 / 27.0 * material.E * material.failure_strain,
                   "quartic_U0_J": [bt.quartic[4] for bt in bond_types]} if quartic else {}),

@@ -105,15 +105,12 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
             s = model.deck_length
             x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3) / s
             v = np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3) / s
-            nb, b = lmp.gather_bonds()  # (count, flat ctypes array of type, id1, id2)
-            flat = np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3) if nb else np.zeros((0, 3), np.int64)
-            flat = flat[flat[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
-            bonds = np.sort(flat[:, 1:] - 1, axis=1)
+            tb = _bonds(lmp)
+            tb = tb[tb[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
+            bonds = np.sort(tb[:, 1:] - 1, axis=1)
             bonds = bonds[np.lexsort((bonds[:, 1], bonds[:, 0]))]
             n_angles = int(lmp.extract_global("nangles"))
-            na, a = lmp.gather_angles() if n_angles else (0, None)
-            angles = (np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)[:, 1:] - 1 if na
-                      else np.zeros((0, 3), np.int64))
+            angles = _angles(lmp)[:, 1:] - 1 if n_angles else np.zeros((0, 3), np.int64)
             lmp.command("undump traj")
             if model.case.interaction.breaking:
                 lmp.command("undump bonds")
@@ -131,6 +128,18 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
     return Result("lammps", x, v, bonds, wall,
                   {"atom_steps_per_s": n * n_total / max(wall, 1e-12), "mpi_ranks": nprocs, "rank": rank,
                    "n_angles": n_angles, "angles": angles, **extra})
+
+
+def _bonds(lmp):
+    """Every bond of the system as (type, id1, id2) rows, on every rank (collective)."""
+    nb, b = lmp.gather_bonds()
+    return np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3) if nb else np.zeros((0, 3), np.int64)
+
+
+def _angles(lmp):
+    """Every angle of the system as (type, id1, centre id, id3) rows, on every rank (collective)."""
+    na, a = lmp.gather_angles()
+    return np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4) if na else np.zeros((0, 4), np.int64)
 
 
 def _bond_energy(bt, r):
@@ -151,10 +160,9 @@ def _crush(lmp, model, x):
     """The compression check: delete every bond shorter than its type's r_compress, and the angles
     on it, as fix bond/break would (all ranks gather the same bonds and positions and issue the
     same commands).  Returns how many bonds, and the energy (J) they and their angles held."""
-    nb, b = lmp.gather_bonds()
-    if not nb:
+    tb = _bonds(lmp)
+    if not len(tb):
         return 0, 0.0
-    tb = np.ctypeslib.as_array(b)[: 3 * nb].astype(np.int64).reshape(-1, 3)  # type, id1, id2
     rc = np.array([np.nan] + [np.nan if bt.r_compress is None else bt.r_compress for bt in model.bond_types])
     d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
     rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
@@ -163,8 +171,7 @@ def _crush(lmp, model, x):
                  for t in np.unique(tb[hit, 0]))
     if hit.size and model.angle_types:
         # the angles on a crushed bond first (angle types are sectors: one corner per delete_bonds)
-        na, a = lmp.gather_angles()
-        ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)
+        ta = _angles(lmp)
         n = len(x) + 1
         key = lambda p, q: np.minimum(p, q) * n + np.maximum(p, q)  # noqa: E731
         dead = key(tb[hit, 1], tb[hit, 2])
@@ -180,10 +187,9 @@ def _clip_angles(lmp, model, x):
     """The angle-limit check: delete every angle outside [theta_c, theta_t].  The angle types are
     the first arm's sector, so ``delete_bonds`` on the three particles of a triangle removes one
     corner alone (lattice.angle_sectors).  Returns how many, and the energy (J) they held."""
-    na, a = lmp.gather_angles()
-    if not na:
+    ta = _angles(lmp)
+    if not len(ta):
         return 0, 0.0
-    ta = np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4)  # type, id1, id2 (centre), id3
     e, th = _angle_energy(model, x, ta)
     lo, hi = model.angle_limits
     hit = np.flatnonzero((th < lo) | (th > hi))

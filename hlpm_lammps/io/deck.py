@@ -66,7 +66,7 @@ def broken_column(model):
     types, or a zero when breaking is off."""
     if not model.case.interaction.breaking:
         return "v_nobreak"
-    single = len(model.bond_types) == 1 and not model.compressive_failure and model.bond_types[0].quartic is None
+    single = len(model.bond_types) == 1 and not model.compressive_failure and not model.quartic
     return "f_brk[2]" if single else "v_nbroken"
 
 
@@ -101,7 +101,7 @@ def tabulated(model):
 
 
 def _bond_lines(model):
-    if model.bond_types[0].quartic is not None:
+    if model.quartic:
         s = model.deck_length
         lines = ["bond_style      quartic"]
         for t, bt in enumerate(model.bond_types):
@@ -136,8 +136,7 @@ def _pair_lines(model):
     its tangential drag as ``dpd/ext/tstat`` at zero temperature on the 1-2 pair (hybrid/overlay)."""
     lines = []
     rigid = model.rigid
-    quartic = model.bond_types[0].quartic is not None
-    if model.contact is None and not rigid and not quartic:
+    if model.contact is None and not rigid and not model.quartic:
         return lines
     s = model.deck_length  # pair K (energy / length^2) is the same in any length unit; cut-offs scale
     r0 = model.case.lattice.r0 * s
@@ -159,7 +158,7 @@ def _pair_lines(model):
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {_num(model.impactor.gamma_t)} 0.0 0.0 {_num(model.impactor.r_cut)}")
     if model.contact is None:
         lines.append("neigh_modify    exclude type 1 1")
-    if quartic:  # bond_style quartic's requirement; each intact bond subtracts its pair's pair term
+    if model.quartic:  # bond_style quartic's requirement; each intact bond subtracts its pair's pair term
         lines.append("special_bonds   lj 1 1 1")
     else:
         lines.append("special_bonds   lj 0 1 1")
@@ -251,12 +250,12 @@ def render(model):
             loads.append(f"velocity        {g} set {_num(v[0])} {_num(v[1])} {_num(v[2])} sum no units box")
     brk = case.interaction.breaking
     breaks = []
-    if model.bond_types[0].quartic is not None and not brk:
+    if model.quartic and not brk:
         from ..case import CaseError
 
         raise CaseError("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past Rc "
                         "whatever the case says; set interaction.breaking = true to run it in LAMMPS")
-    if brk and model.bond_types[0].quartic is not None:
+    if brk and model.quartic:
         breaks += ["# bond_style quartic breaks a bond itself (type 0) once r > Rc: count the bonds left",
                    "compute         nbsum all reduce sum c_nb",
                    f"variable        nbroken equal round(({2 * model.n_bonds}-c_nbsum)/2)"]
@@ -306,7 +305,7 @@ def render(model):
         impactor_commands=_impactor_commands(model),
         # rigid particles are far bigger than r0; a quartic chain's pair list lives in a box one r0 wide
         neigh_style=("nsq" if model.n_particles < 2000 else "multi") if model.rigid or (
-            model.bond_types[0].quartic is not None and model.case.lattice.kind == "chain") else "bin",
+            model.quartic and model.case.lattice.kind == "chain") else "bin",
         series_every=case.outputs.series_every,
         series_values=" ".join(cols),
         dump_every=case.outputs.dump_every,
