@@ -338,7 +338,16 @@ class ImpactorSpec:
     gamma_t = no_slip_damping x m omega_max, which removes the relative tangential velocity within
     a few steps (LAMMPS ``pair_style dpd/ext/tstat`` at zero temperature); the stability limit
     becomes (sqrt(eta^2 + 4) - eta) / omega_max, eta = no_slip_damping (1.78 / omega_max at 0.25).
-    The energy the drag dissipates is part of impact_energy_J (energy the specimen absorbed)."""
+    The energy the drag dissipates is part of impact_energy_J (energy the specimen absorbed).
+
+    shape = "round" (default): the disc or hemisphere above.  "flat" (3D only, impact axis along x,
+    y or z, penalty contact): a flat-ended cylindrical punch of ``radius`` whose face is centred at
+    ``position``, its rim rounded with ``edge_radius`` (m, default 0.5 mm, below the radius).  A
+    specimen particle closer than r0/2 to the punch's surface is pushed out along the surface
+    normal with force k_c (r0/2 - d): its distance to the solid core cylinder (radius - edge_radius,
+    face edge_radius behind the punch face) is below edge_radius + r0/2.  LAMMPS: a moving
+    ``region cylinder`` that follows the impactor particle and ``fix wall/region harmonic`` on the
+    specimen, whose reaction (``fix addforce``) drives the impactor."""
 
     mass: float
     radius: float
@@ -348,22 +357,38 @@ class ImpactorSpec:
     contact_stiffness: float = 1.0
     contact: str = "penalty"
     no_slip_damping: float = 0.25
+    shape: str = "round"
+    edge_radius: float = 5.0e-4
 
     @classmethod
     def from_dict(cls, d):
         w = "impactor"
         _check_keys(d, {"mass", "radius", "position", "velocity", "gravity", "contact_stiffness", "contact",
-                        "no_slip_damping"}, w)
+                        "no_slip_damping", "shape", "edge_radius"}, w)
         pos = _vector(d, "position", w, n=(2, 3))
         vel = _vector(d, "velocity", w, n=(2, 3))
         if pos is None or vel is None:
             raise CaseError("impactor.position ([x, y], m) and impactor.velocity ([vx, vy], m/s) are required")
         pad = lambda v: tuple(v) + (0.0,) * (3 - len(v))  # noqa: E731
         g = _vector(d, "gravity", w, default=(0.0, -9.80, 0.0), n=(2, 3))
-        return cls(_num(d, "mass", w, positive=True, required=True), _num(d, "radius", w, positive=True, required=True),
+        radius = _num(d, "radius", w, positive=True, required=True)
+        shape = _choice(d, "shape", w, ("round", "flat"), "round")
+        contact = _choice(d, "contact", w, ("penalty", "no_slip"), "penalty")
+        if "edge_radius" in d and shape != "flat":
+            raise CaseError("impactor.edge_radius is the flat punch's rim radius: it needs impactor.shape = 'flat'")
+        edge = _num(d, "edge_radius", w, default=5.0e-4, positive=True)
+        if shape == "flat":
+            if len(pos) != 3:
+                raise CaseError("impactor.shape = 'flat' is a 3D punch: give a 3D position and velocity "
+                                "(in 2D the nose is a disc, shape = 'round')")
+            if edge >= radius:
+                raise CaseError(f"impactor.edge_radius = {edge:g} m must be below impactor.radius = {radius:g} m")
+            if contact == "no_slip":
+                raise CaseError("impactor.contact = 'no_slip' is implemented for the round nose only; "
+                                "the flat punch's contact is 'penalty' (frictionless)")
+        return cls(_num(d, "mass", w, positive=True, required=True), radius,
                    pad(pos), pad(vel), pad(g), _num(d, "contact_stiffness", w, default=1.0, positive=True),
-                   _choice(d, "contact", w, ("penalty", "no_slip"), "penalty"),
-                   _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=1.0))
+                   contact, _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=1.0), shape, edge)
 
 
 @dataclass(frozen=True)

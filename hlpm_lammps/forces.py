@@ -286,6 +286,57 @@ class ImpactorForces:
         return energy
 
 
+class FlatPunchForces:
+    """Penalty contact of a flat-ended cylindrical punch (an impactor of shape "flat") with the
+    specimen.  d is a particle's distance to the solid core cylinder (radius core_radius, its face
+    core_offset behind the punch face, CORE_LENGTH long); a particle with d < r_cut is pushed out
+    along the core's outward normal (the rim's normal points away from the nearest rim point),
+    E = K (r_cut - d)^2, K = k_c / 2: LAMMPS ``fix wall/region harmonic K sigma r_cut`` on a
+    ``region cylinder ... side out`` that moves with the impactor particle.  A particle inside the
+    core has no normal: LAMMPS stops with an error there, and so does this kernel."""
+
+    CORE_LENGTH = 100.0  # x radius: far longer than any travel through a specimen
+
+    def __init__(self, model, n_all, index, punch):
+        self.n_specimen = model.n_particles
+        self.p = index
+        self.n = n_all
+        self.K = punch.k / 2.0
+        self.rc = punch.r_cut
+        self.R = punch.core_radius
+        self.up = -np.asarray(punch.axis, float)  # from the face into the punch
+        self.offset = punch.core_offset
+        self.length = self.CORE_LENGTH * (punch.core_radius + punch.core_offset)
+
+    def distance(self, x):
+        """(distance to the core (m), outward unit normal (k, 3)) of the specimen particles."""
+        d = x[: self.n_specimen] - (x[self.p] + self.offset * self.up)
+        s = d @ self.up
+        q = d - np.outer(s, self.up)
+        rho = np.sqrt(np.einsum("ij,ij->i", q, q))
+        dr = np.maximum(rho - self.R, 0.0)
+        ds = np.maximum(np.maximum(-s, s - self.length), 0.0)
+        dist = np.sqrt(dr * dr + ds * ds)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cr = np.where(dr > 0.0, dr / (rho * dist), 0.0)
+            cs = np.where(ds > 0.0, np.sign(s) * ds / dist, 0.0)
+        return dist, cr[:, None] * q + cs[:, None] * self.up
+
+    def compute(self, x, f, v=None):
+        dist, n = self.distance(x)
+        on = np.flatnonzero(dist < self.rc)
+        if on.size == 0:
+            return 0.0
+        if np.any(dist[on] <= 0.0):
+            raise RuntimeError("a specimen particle went inside the flat punch's core (penetration beyond "
+                               f"{self.rc:g} m): raise impactor.edge_radius or contact_stiffness")
+        delta = self.rc - dist[on]
+        fi = (2.0 * self.K * delta)[:, None] * n[on]
+        f[on] += fi
+        f[self.p] -= fi.sum(axis=0)
+        return float(self.K * np.sum(delta * delta))
+
+
 class ForceField:
     """All interactions of a model: compute(x) -> (f, pe); break_bonds(x) per fix bond/break."""
 
@@ -294,7 +345,8 @@ class ForceField:
         self.bonds = BondForces(model)
         self.angles = AngleForces(model)
         self.contact = ContactForces(model, self.bonds) if model.contact is not None else None
-        self.rigid = [ImpactorForces(model, self.n, model.n_particles + i, r) for i, r in enumerate(model.rigid)]
+        self.rigid = [(FlatPunchForces if getattr(r, "shape", "round") == "flat" else ImpactorForces)(
+            model, self.n, model.n_particles + i, r) for i, r in enumerate(model.rigid)]
         for kernel in (self.bonds, self.angles, self.contact):
             if kernel is not None:
                 kernel.n = self.n  # forces on every particle, the impactor included

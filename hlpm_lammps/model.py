@@ -72,8 +72,12 @@ class Impactor:
     velocity: np.ndarray  # (3,) m/s
     gravity: np.ndarray  # (3,) m/s^2
     k: float  # N/m, contact stiffness
-    r_cut: float  # m, nose radius + r0 / 2
+    r_cut: float  # m, nose radius + r0 / 2 (flat: edge radius + r0 / 2, from the core cylinder)
     gamma_t: float = 0.0  # N s/m, tangential drag of the no-slip contact (0: frictionless penalty)
+    shape: str = "round"  # "round": disc / sphere about position; "flat": punch face centred at position
+    core_radius: float = 0.0  # m, flat: radius - edge radius
+    core_offset: float = 0.0  # m, flat: the core's face lies this far behind the punch face
+    axis: np.ndarray = None  # (3,) unit vector of travel (flat: a coordinate axis, +-)
 
 
 @dataclass(frozen=True)
@@ -369,8 +373,20 @@ def build_model(case):
         model.angle_types = [angle] * 6
     if case.impactor is not None:
         imp = case.impactor
-        model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
-                                  np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0], imp.radius + 0.5 * spec.r0)
+        axis = impact_axis(imp.gravity, imp.velocity)
+        if imp.shape == "flat":
+            if np.count_nonzero(np.abs(axis) > 1e-12) != 1:
+                raise CaseError(f"impactor.shape = 'flat': the impact axis {axis.round(6).tolist()} (gravity, or the "
+                                "velocity without it) must lie along x, y or z")
+            axis = np.round(axis)
+            model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
+                                      np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],
+                                      imp.edge_radius + 0.5 * spec.r0, shape="flat",
+                                      core_radius=imp.radius - imp.edge_radius, core_offset=imp.edge_radius, axis=axis)
+        else:
+            model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
+                                      np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],
+                                      imp.radius + 0.5 * spec.r0, axis=axis)
         model.probes = model.probes + [_deflection_probe(model)]
     model.supports = [Support(np.asarray(sp.center, float), sp.contact_stiffness * ks[0], sp.radius + 0.5 * spec.r0, m)
                       for sp in case.supports]

@@ -109,7 +109,9 @@ def model_info(model):
             "id": model.n_particles + 1, "mass_kg": model.impactor.mass,
             "position_m": model.impactor.position.tolist(), "velocity_m_s": model.impactor.velocity.tolist(),
             "gravity_m_s2": model.impactor.gravity.tolist(), "contact_k_N_per_m": model.impactor.k,
-            "contact_cut_m": model.impactor.r_cut},
+            "contact_cut_m": model.impactor.r_cut, "shape": model.impactor.shape,
+            **({"core_radius_m": model.impactor.core_radius, "core_offset_m": model.impactor.core_offset}
+               if model.impactor.shape == "flat" else {})},
         "supports": [{"id": model.n_particles + (model.impactor is not None) + i + 1,
                       "position_m": sp.position.tolist(), "contact_k_N_per_m": sp.k, "contact_cut_m": sp.r_cut}
                      for i, sp in enumerate(model.supports)],

@@ -78,3 +78,23 @@ def test_set_syntax_errors():
 def test_missing_case_file(tmp_path):
     p = _cli("run", str(tmp_path / "nope.toml"))
     assert p.returncode == 2 and "does not exist" in p.stderr
+
+
+FLAT_BAD = [
+    (("impactor.edge_radius=0.007",), r"impactor\.edge_radius = 0\.007 m must be below impactor\.radius = 0\.00635 m"),
+    (("impactor.contact='no_slip'",), r"no_slip' is implemented for the round nose only"),
+    (("impactor.gravity=[0.0, 0.0, 0.0]", "impactor.velocity=[0.0, 1.0, -3.55]"),
+     r"impactor\.shape = 'flat': the impact axis .* must lie along x, y or z"),
+    (("impactor.shape='round'",), r"impactor\.edge_radius is the flat punch's rim radius: it needs impactor\.shape = 'flat'"),
+]
+
+
+@pytest.mark.parametrize("overrides,message", FLAT_BAD)
+def test_bad_flat_punch(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model("vinylester_punch_shear", "lattice.r0=5e-3", *overrides)
+
+
+def test_flat_punch_is_3d_only():
+    with pytest.raises(CaseError, match=r"impactor\.shape = 'flat' is a 3D punch"):
+        model("nylon66_indentation", "impactor.shape='flat'")

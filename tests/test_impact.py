@@ -204,3 +204,87 @@ def test_beam_on_supports_same_on_both_engines(tmp_path):
     for s in (sr, sl):
         assert abs(s["energy"]["final_J"] - s["energy"]["initial_J"]) < 1e-3 * ke0
         assert s["metrics"]["peak_load_N"] > 0
+
+
+def _punch_probe(position, loads="loads=[]"):
+    """One particle at the origin and a flat punch (radius 3 mm, rim 0.5 mm) whose face is centred
+    at ``position``, travelling along -z."""
+    return model("wave_2d_dynamic", "lattice.kind='cubic_fd'", "material.nu=0.25", "geometry.bodies.0.size=[0.0, 0.0, 0.0]",
+                 loads, "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
+                 "impactor={mass=0.01, radius=0.003, shape='flat', edge_radius=0.0005, "
+                 f"position={list(position)}, velocity=[0.0, 0.0, -1.0], gravity=[0.0, 0.0, 0.0]}}",
+                 "protocol.duration=4e-4", "outputs.dump_every=1000")
+
+
+@pytest.mark.parametrize("where, position, normal, d", [
+    ("face", (0.0, 0.0, 0.0003), (0.0, 0.0, -1.0), 0.0008),  # 0.3 mm below the face: 0.8 mm from the core
+    ("side", (0.0026, 0.0, -0.001), (-1.0, 0.0, 0.0), 0.0001),  # beside the core (radius 2.5 mm)
+    ("rim", (0.0027, 0.0, 0.0003), (-0.2 / math.hypot(0.2, 0.8), 0.0, -0.8 / math.hypot(0.2, 0.8)),
+     1e-3 * math.hypot(0.2, 0.8))])  # off the core's rim: 0.2 mm out, 0.8 mm below
+def test_flat_punch_contact_law(where, position, normal, d, tmp_path):
+    """A particle at distance d from the punch's core (radius - edge radius) is pushed along the
+    core's outward normal with k_c (r_cut - d), r_cut = edge radius + r0/2; the punch feels the
+    opposite; LAMMPS' moving region + fix wall/region gives the same forces to round-off."""
+    from hlpm_lammps.engines import lammps, reference
+
+    m = _punch_probe(position)
+    imp = m.impactor
+    assert imp.shape == "flat" and imp.r_cut == pytest.approx(0.0005 + 0.5 * m.case.lattice.r0)
+    expect = imp.k * (imp.r_cut - d) * np.asarray(normal)
+    fr = reference.initial_forces(m)
+    fl = lammps.initial_forces(m, tmp_path)
+    np.testing.assert_allclose(fr[0], expect, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
+    np.testing.assert_allclose(fr[1], -expect, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
+    np.testing.assert_allclose(fl, fr, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_flat_punch_on_a_rigid_wall(engine, tmp_path):
+    """A fixed particle under the punch face (the constraint holds against the wall fix): a half
+    sine of duration pi sqrt(M / k_c), rebound at the launch speed."""
+    m = _punch_probe((0.0011, 0.0, 0.00051), 'loads=[{kind="fixed", where="all"}]')  # 0.01 mm above contact
+    get_engine(engine).run(m, tmp_path, progress=False)
+    s = read_series(tmp_path / "series.dat")
+    on = np.flatnonzero(s["v_impfz"] > 0)
+    w = math.sqrt(m.impactor.k / m.impactor.mass)
+    assert (on[-1] - on[0] + 1) * m.dt == pytest.approx(math.pi / w, rel=0.01)
+    assert s["v_impvz"][-1] == pytest.approx(1.0, rel=1e-3)
+
+
+def _plate(*extra):
+    """A small clamped plate (2 mm cells, 3 layers) under the flat punch."""
+    return case("vinylester_punch_shear", "geometry.bodies.0.size=[0.03, 0.03, 0.006]", "lattice.r0=2.0e-3",
+                'loads=[{name="clamp", kind="fixed", where="back", outside_circle=[0.015, 0.015, 0.011]}]',
+                "impactor.shape='flat'", "impactor.radius=0.004", "impactor.position=[0.0151, 0.0149, 0.0061]",
+                "protocol.duration=6e-5", "outputs.dump_every=100", "outputs.series_every=1", *extra)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_elastic_flat_punch_conserves_energy(engine, tmp_path):
+    """Breaking off: punch + plate energy conserved to 1e-3 of the punch's kinetic energy."""
+    c = _plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
+    s, _ = run_case(c, engine, tmp_path / engine, progress=False)
+    assert s["metrics"]["peak_load_N"] > 100.0
+    e = s["energy"]
+    assert abs(e["final_J"] - e["initial_J"]) < 1e-3 * 0.5 * c.impactor.mass * 5.0**2
+
+
+def test_flat_punch_same_on_both_engines(tmp_path):
+    """RF(t) agrees to 1e-6 of its peak before the first break; identical broken-bond sets."""
+    import json
+
+    from hlpm_lammps import build_model
+    from hlpm_lammps.analysis.impact import reaction_force
+
+    c = _plate("impactor.velocity=[0.0, 0.0, -40.0]")
+    out = {e: run_case(c, e, tmp_path / e, progress=False)[1] for e in ENGINES}
+    q = {e: read_series(tmp_path / e / "series.dat") for e in ENGINES}
+    info = json.loads((tmp_path / "reference" / "model.json").read_text())
+    first = int(np.argmax(q["reference"]["v_nbroken"] > 0))
+    assert first > 0
+    a, b = (reaction_force(q[e], info)[:first] for e in ENGINES)
+    assert np.max(a) > 100.0
+    assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(a))
+    m = build_model(c)
+    broken = [set(map(tuple, m.bonds.tolist())) - set(map(tuple, out[e].bonds.tolist())) for e in ENGINES]
+    assert broken[0] and broken[0] == broken[1]

@@ -153,7 +153,8 @@ def _pair_lines(model):
     if model.contact is not None:
         lines.append(f"pair_coeff      1 1 {hc}{_num(model.contact.k / 2.0)} {_num(model.contact.r_cut * s)}")
     for t, r in enumerate(rigid):
-        lines.append(f"pair_coeff      1 {t + 2} {hc}{_num(r.k / 2.0)} {_num(r.r_cut)}")
+        if getattr(r, "shape", "round") == "round":  # a flat punch touches through fix wall/region
+            lines.append(f"pair_coeff      1 {t + 2} {hc}{_num(r.k / 2.0)} {_num(r.r_cut)}")
     if drag:
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {_num(model.impactor.gamma_t)} 0.0 0.0 {_num(model.impactor.r_cut)}")
     if model.contact is None:
@@ -180,6 +181,37 @@ def impactor_columns(model):
     return out
 
 
+def _punch_commands(model):
+    """A flat punch: its core cylinder as a region that moves with the impactor particle, fix
+    wall/region on the specimen (E = K (r_cut - d)^2, d the distance to the core), and the wall's
+    reaction on the impactor (fix addforce after it, so it reads this step's force)."""
+    from ..forces import FlatPunchForces
+
+    imp = model.impactor
+    pid = model.n_particles + 1
+    a = int(np.flatnonzero(imp.axis)[0])  # the impact axis: imp.axis = -up along coordinate a
+    up = -imp.axis[a]
+    length = FlatPunchForces.CORE_LENGTH * (imp.core_radius + imp.core_offset)
+    near = imp.position[a] + up * imp.core_offset  # the core's face
+    lo, hi = sorted((near, near + up * length))
+    c1, c2 = (imp.position[b] for b in range(3) if b != a)
+    lines = ["# flat punch: region = its core cylinder (radius - edge radius, behind the face by the edge radius),",
+             "# following the impactor particle; the specimen touches it through fix wall/region",
+             "group           specimen type 1"]
+    for b, ax in enumerate("xyz"):
+        lines.append(f"variable        punchd{ax} equal {ax}[{pid}]-({_num(imp.position[b])})")
+    lines += [
+        f"region          punch cylinder {'xyz'[a]} {_num(c1)} {_num(c2)} {_num(imp.core_radius)} {_num(lo)} {_num(hi)} "
+        "side out move v_punchdx v_punchdy v_punchdz units box",
+        f"fix             punch specimen wall/region punch harmonic {_num(imp.k / 2.0)} 1.0 {_num(imp.r_cut)}",
+        "fix_modify      punch energy yes",
+    ]
+    for b, ax in enumerate("xyz"):
+        lines.append(f"variable        punchf{ax} equal f_punch[{b + 1}]")
+    lines.append("fix             punchf impactor addforce v_punchfx v_punchfy v_punchfz")
+    return lines
+
+
 def _impactor_commands(model):
     imp = model.impactor
     lines = []
@@ -191,6 +223,8 @@ def _impactor_commands(model):
             f"velocity        impactor set {_num(imp.velocity[0])} {_num(imp.velocity[1])} {_num(imp.velocity[2])} sum no units box",
             f"fix             impg impactor addforce {_num(g[0])} {_num(g[1])} {_num(g[2])}",
         ]
+        if imp.shape == "flat":
+            lines += _punch_commands(model)
     if model.supports:
         first = 2 + (imp is not None)
         types = " ".join(str(first + i) for i in range(len(model.supports)))
