@@ -105,6 +105,7 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     e = s["energy"]
     ke0 = 0.5 * c.impactor.mass * 5.0**2
     assert s["metrics"]["peak_load_N"] > 0
+    assert s["metrics"]["time_of_first_break_s"] is None and s["metrics"]["deflection_at_first_break_m"] is None
     assert abs(e["final_J"] - e["initial_J"]) < 1e-3 * ke0
     from hlpm_lammps import build_model
 
@@ -137,8 +138,13 @@ def test_beam_impact_same_on_both_engines(contact, tmp_path):
     from hlpm_lammps import build_model
 
     m = build_model(c)
-    (sr, rr, qr), (_, rl, ql) = out["reference"], out["lammps"]
+    (sr, rr, qr), (sl, rl, ql) = out["reference"], out["lammps"]
     assert sr["bonds_broken"] > 0
+    # the first break: after contact, before the end, the same step on both engines
+    tb = sr["metrics"]["time_of_first_break_s"]
+    assert 0 < tb < qr["v_t"][-1] - sr["metrics"]["contact_time_s"]
+    assert sl["metrics"]["time_of_first_break_s"] == pytest.approx(tb, rel=1e-12)
+    assert 0 < sr["metrics"]["deflection_at_first_break_m"] < 40.0 * tb
     import json
 
     from hlpm_lammps.analysis.impact import reaction_force

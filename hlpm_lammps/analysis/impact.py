@@ -6,6 +6,8 @@ counted from first contact (RF > 0), as a drop-weight test's record starts:
 peak_load_N = max RF; time_of_peak_s; deflection_at_peak_m = impactor travel along g since
 contact; impact_energy_J = energy the specimen absorbed from contact to the end of the run,
 M V_c^2 / 2 - M V_end^2 / 2 + M g d (V_c at contact, d the travel since contact).
+time_of_first_break_s and deflection_at_first_break_m: the same at the first broken bond (None
+without one).  They tell a peak that is fracture from a peak that is contact ringing.
 """
 
 import numpy as np
@@ -46,15 +48,20 @@ def impact_metrics(series, info):
     touching = np.flatnonzero(rf > 0)
     if touching.size == 0:
         return {"peak_load_N": 0.0, "time_of_peak_s": None, "deflection_at_peak_m": None, "impact_energy_J": 0.0,
-                "contact_time_s": None}
+                "contact_time_s": None, "time_of_first_break_s": None, "deflection_at_first_break_m": None}
     c = touching[0]
     k = int(np.argmax(rf))
+    broken = next((series[n] for n in ("v_nbroken", "f_brk[2]") if n in series), None)
+    b = np.flatnonzero(broken > 0) if broken is not None else np.zeros(0, int)
+    b = int(b[0]) if b.size else None
     return {
         "peak_load_N": float(rf[k]),
         "time_of_peak_s": float(t[k] - t[c]),
         "deflection_at_peak_m": float(travel[k] - travel[c]),
         "impact_energy_J": float(0.5 * M * speed[c] ** 2 - 0.5 * M * speed[-1] ** 2 + M * g * (travel[-1] - travel[c])),
         "contact_time_s": float(t[c]),
+        "time_of_first_break_s": None if b is None else float(t[b] - t[c]),
+        "deflection_at_first_break_m": None if b is None else float(travel[b] - travel[c]),
     }
 
 
