@@ -358,7 +358,7 @@ class ImpactorSpec:
     contact: str = "penalty"
     no_slip_damping: float = 0.25
     shape: str = "round"
-    edge_radius: float = 5.0e-4
+    edge_radius: float | None = None  # flat only (5e-4 m when not given)
 
     @classmethod
     def from_dict(cls, d):
@@ -376,7 +376,7 @@ class ImpactorSpec:
         contact = _choice(d, "contact", w, ("penalty", "no_slip"), "penalty")
         if "edge_radius" in d and shape != "flat":
             raise CaseError("impactor.edge_radius is the flat punch's rim radius: it needs impactor.shape = 'flat'")
-        edge = _num(d, "edge_radius", w, default=5.0e-4, positive=True)
+        edge = _num(d, "edge_radius", w, default=5.0e-4 if shape == "flat" else None, positive=True)
         if shape == "flat":
             if len(pos) != 3:
                 raise CaseError("impactor.shape = 'flat' is a 3D punch: give a 3D position and velocity "

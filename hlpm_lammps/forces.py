@@ -289,13 +289,11 @@ class ImpactorForces:
 class FlatPunchForces:
     """Penalty contact of a flat-ended cylindrical punch (an impactor of shape "flat") with the
     specimen.  d is a particle's distance to the solid core cylinder (radius core_radius, its face
-    core_offset behind the punch face, CORE_LENGTH long); a particle with d < r_cut is pushed out
+    core_offset behind the punch face, core_length long); a particle with d < r_cut is pushed out
     along the core's outward normal (the rim's normal points away from the nearest rim point),
     E = K (r_cut - d)^2, K = k_c / 2: LAMMPS ``fix wall/region harmonic K sigma r_cut`` on a
     ``region cylinder ... side out`` that moves with the impactor particle.  A particle inside the
     core has no normal: LAMMPS stops with an error there, and so does this kernel."""
-
-    CORE_LENGTH = 100.0  # x radius: far longer than any travel through a specimen
 
     def __init__(self, model, n_all, index, punch):
         self.n_specimen = model.n_particles
@@ -306,7 +304,7 @@ class FlatPunchForces:
         self.R = punch.core_radius
         self.up = -np.asarray(punch.axis, float)  # from the face into the punch
         self.offset = punch.core_offset
-        self.length = self.CORE_LENGTH * (punch.core_radius + punch.core_offset)
+        self.length = punch.core_length
 
     def distance(self, x):
         """(distance to the core (m), outward unit normal (k, 3)) of the specimen particles."""

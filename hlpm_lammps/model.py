@@ -78,6 +78,7 @@ class Impactor:
     core_radius: float = 0.0  # m, flat: radius - edge radius
     core_offset: float = 0.0  # m, flat: the core's face lies this far behind the punch face
     axis: np.ndarray = None  # (3,) unit vector of travel (flat: a coordinate axis, +-)
+    core_length: float = 0.0  # m, flat: the core cylinder's length behind its face
 
 
 @dataclass(frozen=True)
@@ -284,6 +285,21 @@ def impact_axis(gravity, velocity):
     return axis / np.linalg.norm(axis)
 
 
+def _flat_punch_checks(case, axis, dim):
+    """A flat punch travels along a coordinate axis in a 3D lattice, face first."""
+    if dim != 3:
+        raise CaseError(f"impactor.shape = 'flat' is a 3D punch; lattice.kind = '{case.lattice.kind}' is {dim}D "
+                        "(in 2D the nose is a disc, shape = 'round')")
+    if np.count_nonzero(np.abs(axis) > 1e-12) != 1:
+        raise CaseError(f"impactor.shape = 'flat': the impact axis {axis.round(6).tolist()} (gravity, or the "
+                        "velocity without it) must lie along x, y or z")
+    v = np.asarray(case.impactor.velocity, float)
+    speed = float(np.linalg.norm(v))
+    if speed > 0 and abs(abs(v @ axis) - speed) > 1e-9 * speed:
+        raise CaseError(f"impactor.shape = 'flat': velocity {list(case.impactor.velocity)} must be along the impact "
+                        f"axis {axis.round(6).tolist()} (gravity's direction; the punch face is normal to it)")
+
+
 def _deflection_probe(model):
     """Probe "specimen_deflection": the particle of the specimen's far face (the layer farthest
     along the impact axis) nearest to the axis through the nose centre: the mid-span bottom of a
@@ -375,14 +391,15 @@ def build_model(case):
         imp = case.impactor
         axis = impact_axis(imp.gravity, imp.velocity)
         if imp.shape == "flat":
-            if np.count_nonzero(np.abs(axis) > 1e-12) != 1:
-                raise CaseError(f"impactor.shape = 'flat': the impact axis {axis.round(6).tolist()} (gravity, or the "
-                                "velocity without it) must lie along x, y or z")
+            _flat_punch_checks(case, axis, model.dimension)
             axis = np.round(axis)
+            # the core reaches far behind the face: 10 x the specimen's extent, at least 100 radii
+            extent = float(np.linalg.norm(positions.max(axis=0) - positions.min(axis=0)))
             model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
                                       np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],
                                       imp.edge_radius + 0.5 * spec.r0, shape="flat",
-                                      core_radius=imp.radius - imp.edge_radius, core_offset=imp.edge_radius, axis=axis)
+                                      core_radius=imp.radius - imp.edge_radius, core_offset=imp.edge_radius, axis=axis,
+                                      core_length=max(10.0 * extent, 100.0 * imp.radius))
         else:
             model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
                                       np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],

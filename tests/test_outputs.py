@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -93,6 +94,27 @@ def test_mpiexec_lmp_deck_matches_serial_elastic(tmp_path):
 
 
 @pytest.mark.mpi
+def test_mpiexec_flat_punch_matches_serial(tmp_path):
+    """The flat punch (moving region, fix wall/region, its reaction on the impactor) under
+    `mpiexec -n 2 lmp -in`: the serial impact metrics and energy to round-off."""
+    from test_impact import _plate
+
+    c = _plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
+    res = {}
+    for n in (1, 2):
+        d = tmp_path / f"np{n}"
+        write_deck(c, d)
+        cmd = [str(BIN / "lmp"), "-in", "in.lmp"] if n == 1 else [str(BIN / "mpiexec"), "-n", "2", str(BIN / "lmp"), "-in", "in.lmp"]
+        p = subprocess.run(cmd, cwd=d, capture_output=True, text=True, env=hlpm_env())
+        assert p.returncode == 0, p.stdout[-2000:]
+        res[n] = analyse(d)
+    assert res[1]["metrics"]["peak_load_N"] > 100.0
+    for key in ("peak_load_N", "time_of_peak_s", "deflection_at_peak_m", "impact_energy_J"):
+        assert res[2]["metrics"][key] == pytest.approx(res[1]["metrics"][key], rel=1e-9), key
+    assert res[2]["energy"]["final_J"] == pytest.approx(res[1]["energy"]["final_J"], rel=1e-9)
+
+
+@pytest.mark.mpi
 def test_mpiexec_hlpm_run_matches_serial(tmp_path):
     """`mpiexec -n 2 hlpm run` (breaking on, chain pulled apart) equals the serial run."""
     sets = ["--set", "loads.0.stress=-40.0e6"]
@@ -139,3 +161,11 @@ def test_cli_info_reports_mpi():
     info = json.loads(p.stdout)
     assert info["mpi_support"] is True
     assert {"MOLECULE", "MC", "BPM", "LEPTON", "OPENMP"} <= set(info["packages"])
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (Path(__file__).parents[1] / "cases").glob("*.toml")))
+def test_every_case_round_trips(name):
+    """A resolved case written out (case.toml of a run directory, hlpm calibrate's specimen) reads
+    back as the same case."""
+    c = case(name)
+    assert Case.from_dict(c.to_dict()).to_dict() == c.to_dict()

@@ -185,15 +185,12 @@ def _punch_commands(model):
     """A flat punch: its core cylinder as a region that moves with the impactor particle, fix
     wall/region on the specimen (E = K (r_cut - d)^2, d the distance to the core), and the wall's
     reaction on the impactor (fix addforce after it, so it reads this step's force)."""
-    from ..forces import FlatPunchForces
-
     imp = model.impactor
     pid = model.n_particles + 1
     a = int(np.flatnonzero(imp.axis)[0])  # the impact axis: imp.axis = -up along coordinate a
     up = -imp.axis[a]
-    length = FlatPunchForces.CORE_LENGTH * (imp.core_radius + imp.core_offset)
     near = imp.position[a] + up * imp.core_offset  # the core's face
-    lo, hi = sorted((near, near + up * length))
+    lo, hi = sorted((near, near + up * imp.core_length))
     c1, c2 = (imp.position[b] for b in range(3) if b != a)
     lines = ["# flat punch: region = its core cylinder (radius - edge radius, behind the face by the edge radius),",
              "# following the impactor particle; the specimen touches it through fix wall/region",
