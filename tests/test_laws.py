@@ -52,6 +52,18 @@ def test_calibration(law, nu, plane):
         assert abs(r["E_rel_error"]) < 0.003 and abs(r["nu_error"]) < 0.001
 
 
+@pytest.mark.parametrize("name, e_tol", [
+    ("nylon66_indentation", 0.02),
+    # the 3D bar (12 r0 across) is softened by its free faces, E (1 - c / n): measured -5.6 %
+    # (test_mappings.test_static_tension_cubic_extrapolates_to_bulk extrapolates it away)
+    ("vinylester_punch_shear", 0.07)])
+def test_calibrate_impact_cases(name, e_tol):
+    """hlpm calibrate on an impact case measures its lattice alone (impactor and supports dropped):
+    the two-layer beam lattice and the 3D plate lattice (lambda = mu, nu = 1/4) have their E, nu."""
+    r = calibrate(case(name))  # 61 rows for the beam: the two-layer law measured -0.78 % there
+    assert abs(r["E_rel_error"]) < e_tol and abs(r["nu_error"]) < 0.01
+
+
 def test_calibrate_cli_last_line_json():
     p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "calibrate", str(case_path("wave_2d_dynamic")),
                         "--set", "interaction.law='alpha_beta'", "--set", "material.nu=0.21", "--rows", "21"],
