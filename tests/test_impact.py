@@ -142,6 +142,7 @@ def test_beam_impact_same_on_both_engines(contact, tmp_path):
     assert sr["bonds_broken"] > 0
     # the first break: after contact, before the end, the same step on both engines
     tb = sr["metrics"]["time_of_first_break_s"]
+    assert tb == pytest.approx(qr["v_t"][np.argmax(qr["v_nbroken"] > 0)] - sr["metrics"]["contact_time_s"], rel=1e-12)
     assert 0 < tb < qr["v_t"][-1] - sr["metrics"]["contact_time_s"]
     assert sl["metrics"]["time_of_first_break_s"] == pytest.approx(tb, rel=1e-12)
     assert 0 < sr["metrics"]["deflection_at_first_break_m"] < 40.0 * tb
@@ -212,13 +213,13 @@ def test_beam_on_supports_same_on_both_engines(tmp_path):
         assert s["metrics"]["peak_load_N"] > 0
 
 
-def _punch_probe(position, loads="loads=[]"):
+def _punch_probe(position, loads="loads=[]", velocity=(0.0, 0.0, -1.0)):
     """One particle at the origin and a flat punch (radius 3 mm, rim 0.5 mm) whose face is centred
-    at ``position``, travelling along -z."""
+    at ``position``, travelling along ``velocity`` (-z)."""
     return model("wave_2d_dynamic", "lattice.kind='cubic_fd'", "material.nu=0.25", "geometry.bodies.0.size=[0.0, 0.0, 0.0]",
                  loads, "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
                  "impactor={mass=0.01, radius=0.003, shape='flat', edge_radius=0.0005, "
-                 f"position={list(position)}, velocity=[0.0, 0.0, -1.0], gravity=[0.0, 0.0, 0.0]}}",
+                 f"position={list(position)}, velocity={list(velocity)}, gravity=[0.0, 0.0, 0.0]}}",
                  "protocol.duration=4e-4", "outputs.dump_every=1000")
 
 
@@ -244,6 +245,20 @@ def test_flat_punch_contact_law(where, position, normal, d, tmp_path):
     np.testing.assert_allclose(fl, fr, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
 
 
+@pytest.mark.parametrize("position", [(-0.0003, 0.0, 0.0), (-0.0003, 0.0027, 0.0)])
+def test_flat_punch_along_x(position, tmp_path):
+    """A punch travelling along +x (face, then rim): the region's axis and sense follow the impact
+    axis; both engines give the same forces, the face one k_c (r_cut - d) along +x."""
+    from hlpm_lammps.engines import lammps, reference
+
+    m = _punch_probe(position, velocity=(1.0, 0.0, 0.0))
+    fr = reference.initial_forces(m)
+    np.testing.assert_allclose(lammps.initial_forces(m, tmp_path), fr, rtol=1e-12, atol=1e-9 * m.impactor.k * 1e-3)
+    assert fr[0, 0] > 0 and fr[0, 2] == 0
+    if position[1] == 0.0:
+        assert fr[0, 0] == pytest.approx(m.impactor.k * (m.impactor.r_cut - 0.0008), rel=1e-12)
+
+
 @pytest.mark.parametrize("engine", ENGINES)
 def test_flat_punch_on_a_rigid_wall(engine, tmp_path):
     """A fixed particle under the punch face (the constraint holds against the wall fix): a half
@@ -267,12 +282,15 @@ def _plate(*extra):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_elastic_flat_punch_conserves_energy(engine, tmp_path):
-    """Breaking off: punch + plate energy conserved to 1e-3 of the punch's kinetic energy."""
+    """Breaking off: punch + plate energy conserved to 1e-4 of the largest potential energy."""
     c = _plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
     s, _ = run_case(c, engine, tmp_path / engine, progress=False)
     assert s["metrics"]["peak_load_N"] > 100.0
     e = s["energy"]
-    assert abs(e["final_J"] - e["initial_J"]) < 1e-3 * 0.5 * c.impactor.mass * 5.0**2
+    # against the largest potential energy (~0.56 J, the wall's included): measured 1e-5 J; the
+    # wall's energy left out of PE would be 0.15 J
+    pe = read_series(tmp_path / engine / "series.dat")["c_epot"]
+    assert abs(e["final_J"] - e["initial_J"]) < 1e-4 * np.max(pe)
 
 
 def test_flat_punch_same_on_both_engines(tmp_path):
@@ -294,3 +312,23 @@ def test_flat_punch_same_on_both_engines(tmp_path):
     m = build_model(c)
     broken = [set(map(tuple, m.bonds.tolist())) - set(map(tuple, out[e].bonds.tolist())) for e in ENGINES]
     assert broken[0] and broken[0] == broken[1]
+
+
+def test_first_break_metric_counts_from_contact():
+    """A synthetic series (single bond type: fix bond/break's f_brk[2]): a break before contact is
+    not the first one; the metric is the first row after contact whose count grows."""
+    from hlpm_lammps.analysis.impact import impact_metrics
+
+    t = np.arange(10) * 1e-6
+    fz = np.array([0, 0, 0, 5, 9, 12, 9, 4, 0, 0], float)  # contact force on the impactor along +z
+    series = {"v_t": t, "c_ekin": t, "c_epot": t, "f_brk[2]": np.array([0, 1, 1, 1, 1, 1, 2, 3, 3, 3], float),
+              "v_impux": 0 * t, "v_impuy": 0 * t, "v_impuz": -1e-3 * t, "v_impvx": 0 * t, "v_impvy": 0 * t,
+              "v_impvz": -1.0 + 0 * t, "v_impfx": 0 * t, "v_impfy": 0 * t, "v_impfz": fz}
+    info = {"dimension": 3, "series_columns": ["v_t", "c_ekin", "c_epot", "f_brk[2]"],
+            "impactor": {"mass_kg": 1.0, "gravity_m_s2": [0.0, 0.0, 0.0], "velocity_m_s": [0.0, 0.0, -1.0]}}
+    m = impact_metrics(series, info)
+    assert m["contact_time_s"] == t[3] and m["time_of_peak_s"] == pytest.approx(t[5] - t[3])
+    assert m["time_of_first_break_s"] == pytest.approx(t[6] - t[3])
+    assert m["deflection_at_first_break_m"] == pytest.approx(1e-3 * (t[6] - t[3]))
+    series["f_brk[2]"] = np.ones(10)  # nothing breaks after contact
+    assert impact_metrics(series, info)["time_of_first_break_s"] is None

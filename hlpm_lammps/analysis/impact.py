@@ -6,8 +6,9 @@ counted from first contact (RF > 0), as a drop-weight test's record starts:
 peak_load_N = max RF; time_of_peak_s; deflection_at_peak_m = impactor travel along g since
 contact; impact_energy_J = energy the specimen absorbed from contact to the end of the run,
 M V_c^2 / 2 - M V_end^2 / 2 + M g d (V_c at contact, d the travel since contact).
-time_of_first_break_s and deflection_at_first_break_m: the same at the first broken bond (None
-without one).  They tell a peak that is fracture from a peak that is contact ringing.
+time_of_first_break_s and deflection_at_first_break_m: the same at the first bond broken after
+contact (None without one).  A peak before it is not caused by bond failure (on the beams: contact
+ringing).
 """
 
 import numpy as np
@@ -51,9 +52,9 @@ def impact_metrics(series, info):
                 "contact_time_s": None, "time_of_first_break_s": None, "deflection_at_first_break_m": None}
     c = touching[0]
     k = int(np.argmax(rf))
-    broken = next((series[n] for n in ("v_nbroken", "f_brk[2]") if n in series), None)
-    b = np.flatnonzero(broken > 0) if broken is not None else np.zeros(0, int)
-    b = int(b[0]) if b.size else None
+    broken = series[info["series_columns"][3]]  # deck.broken_column: cumulative broken bonds
+    b = np.flatnonzero(broken[c:] > (broken[c - 1] if c > 0 else 0))
+    b = c + int(b[0]) if b.size else None
     return {
         "peak_load_N": float(rf[k]),
         "time_of_peak_s": float(t[k] - t[c]),

@@ -97,7 +97,7 @@ def rows_for(rundir, summary, case, info):
             elif key in m:
                 rows.append(_row(key, m.get(key), "-", "-", None))
         for key in ("time_of_first_break_s", "deflection_at_first_break_m"):
-            rows.append(_row(key, m.get(key), "a peak before it is contact ringing, not fracture", "-", None))
+            rows.append(_row(key, m.get(key), "a peak before it is not caused by bond failure", "-", None))
     if "fracture" in case.get("outputs", {}).get("metrics", []):
         rows.append(_row("bonds_broken", m.get("bonds_broken"), "crack pattern only", "> 0", (m.get("bonds_broken") or 0) > 0))
         rows.append(_row("crack_initiation_time_s", m.get("crack_initiation_time_s"), "-", "-", None))
