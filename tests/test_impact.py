@@ -332,3 +332,25 @@ def test_first_break_metric_counts_from_contact():
     assert m["deflection_at_first_break_m"] == pytest.approx(1e-3 * (t[6] - t[3]))
     series["f_brk[2]"] = np.ones(10)  # nothing breaks after contact
     assert impact_metrics(series, info)["time_of_first_break_s"] is None
+
+
+def test_lammps_break_energy_type_by_type(tmp_path):
+    """The 3D plate's two bond types hold different energies at r_break (diagonals: twice the
+    edges'); hlpm analyse finds the broken bonds' types in data.lmp (the reference's identical
+    broken set, type by type) and LAMMPS' energy balance closes to 1e-4 (measured 4e-6; counting
+    every break at the first type's energy, as before, leaves 2.3e-3)."""
+    from hlpm_lammps import build_model
+    from hlpm_lammps.analysis.run import broken_by_type
+
+    c = _plate("impactor.velocity=[0.0, 0.0, -10.0]", "protocol.duration=1.5e-4")
+    out = {e: run_case(c, e, tmp_path / e, progress=False) for e in ENGINES}
+    m = build_model(c)
+    gone = set(map(tuple, m.bonds.tolist())) - set(map(tuple, out["reference"][1].bonds.tolist()))
+    btype = {tuple(b): t for b, t in zip(m.bonds.tolist(), m.bond_type.tolist())}
+    n = np.bincount([btype[b] for b in gone], minlength=2)
+    assert n.min() > 100
+    np.testing.assert_array_equal(broken_by_type(tmp_path / "lammps", 2), n)
+    e = out["lammps"][0]["energy"]
+    assert e["released_by_breaks_J"] == pytest.approx(
+        sum(n[t] * 0.5 * bt.k * (bt.r_break - bt.r0) ** 2 for t, bt in enumerate(m.bond_types)), rel=1e-12)
+    assert abs(e["relative_drift"]) < 1e-4

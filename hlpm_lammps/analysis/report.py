@@ -145,7 +145,11 @@ def report(dirs, out_dir=None):
         lines += [f"## {summary['case']} ({summary['engine']})", "", case.get("description", ""), "",
                   f"{summary['n_particles']} particles, {summary['n_bonds']} bonds, {summary['n_angles']} angles, "
                   f"{summary['n_steps']} steps of {summary['dt_s']:.3g} s, wall {summary['wall_s'] or 0:.3g} s, "
-                  f"bonds broken {summary['bonds_broken']}, energy drift {summary['energy']['relative_drift']:.3g}", "",
+                  f"bonds broken {summary['bonds_broken']}, energy drift {summary['energy']['relative_drift']:.3g}"
+                  + (" (LAMMPS' breaks counted at each type's energy at r_break: bonds held past it, one"
+                     " break per atom per check, take more)"
+                     if summary["energy"]["released_method"].startswith("estimated") and summary["bonds_broken"] else ""),
+                  "",
                   "| figure | measured | paper | check | result |", "|---|---|---|---|---|"]
         lines += rows_for(d, summary, case, info)
         for pic in ("fracture_density.png", "load_time.png", "load_deflection.png"):

@@ -5,8 +5,16 @@ Works the same on a run made by ``lmp -in in.lmp`` outside Python (``hlpm analys
 Energy bookkeeping: E(t) = KE + PE + R(t) - W(t).  R is the energy the broken bonds (and the
 angles removed with them) held when they broke: the reference engine reports it exactly (its
 ``released`` column); LAMMPS' fix bond/break deletes it from PE without reporting it, so for a
-LAMMPS run R is estimated as k/2 (r_break - r0)^2 per broken bond (the bond breaks within one
-step past its threshold; angles not counted).  W is the work of the loads: tractions through the
+LAMMPS run R is estimated as the energy a bond holds at r_break, type by type (model.json
+break_energy_J: k/2 (r_break - r0)^2, a table's U(r_break) - U(r0), a quartic's U0), per broken
+bond.  Velocity Verlet applies a breaking bond's force for the first half of the step at whose
+end it is removed, so the energy a break takes from KE + PE is about the bond's energy half a
+step before the removal; a bond that breaks at its first check crossed r_break somewhere in that
+step, and its energy at r_break is that figure on average (on the punch-shear test plate the
+balance closes to 4e-6, where the bond energy at the removal, the reference's count, is 1e-3
+off: the O(dt) error of test_energy).  Bonds held past their threshold (fix bond/break breaks
+one bond per atom per check) hold more than counted, and the angles removed with a bond are not
+counted.  W is the work of the loads: tractions through the
 ``fix addforce`` energy (-sum x.F, relative to its initial value), prescribed velocities through
 the constraint force (minus the internal force on the group, whose sum ``fix setforce`` reports)
 times the velocity, integrated by the trapezoid rule over series samples.  relative_drift is
@@ -76,6 +84,37 @@ def broken_bond_log(rundir):
     return np.array(log, np.int64).reshape(-1, 3)
 
 
+def broken_by_type(rundir, n_types):
+    """Bonds of each type (0-based) broken by the end of a LAMMPS run: the broken pairs of
+    broken_bond_log looked up in data.lmp's Bonds section."""
+    text = (rundir / "data.lmp").read_text()
+    block = text.split("\nBonds\n", 1)[1].strip().split("\n\n", 1)[0]
+    bonds = np.array(block.split(), np.int64).reshape(-1, 4)  # id type a b
+    pairs = np.sort(bonds[:, 2:], axis=1)
+    base = int(pairs.max()) + 1
+    key = pairs[:, 0] * base + pairs[:, 1]
+    order = np.argsort(key)
+    log = broken_bond_log(rundir)
+    at = order[np.searchsorted(key[order], log[:, 1] * base + log[:, 2])]
+    return np.bincount(bonds[at, 1] - 1, minlength=n_types)
+
+
+def _break_energy_per_bond(rundir, info):
+    """(J per broken bond, how) for LAMMPS' fix bond/break breaks, counted at r_break: each type's
+    energy there (model.json break_energy_J), weighted by the types of the bonds broken by the end
+    (exact at the end; the mix is taken as constant in between)."""
+    how = "estimated: each type's energy at r_break per broken bond"
+    energies = info.get("break_energy_J")
+    if energies is None:  # a run directory from before break_energy_J
+        k, rb, r0 = info["k_N_per_m"][0], info["r_break_m"][0], info["r0_m"]
+        return (0.5 * k * (rb - r0) ** 2 if rb is not None else 0.0), "estimated: k/2 (r_break - r0)^2 per broken bond"
+    e = np.array([0.0 if x is None else x for x in energies])
+    if len(e) == 1 or np.ptp(e) <= 1e-12 * np.max(np.abs(e)):
+        return float(e[0]), how
+    n = broken_by_type(rundir, len(e))
+    return (float(n @ e / n.sum()) if n.sum() else float(e[0])), how + " (the types' mix of the bonds broken by the end)"
+
+
 def analyse(rundir, engine=None, wall_s=None):
     """Write results.h5 and summary.json for a finished run; returns the summary dict."""
     rundir = Path(rundir)
@@ -105,11 +144,7 @@ def analyse(rundir, engine=None, wall_s=None):
     if "released" in series:
         released, how = series["released"], "exact (reference engine)"
     else:
-        k, rb, r0 = info["k_N_per_m"][0], info["r_break_m"][0], info["r0_m"]
-        per_bond = 0.5 * k * (rb - r0) ** 2 if rb is not None else 0.0
-        how = "estimated: k/2 (r_break - r0)^2 per broken bond"
-        if "quartic_U0_J" in info.get("law_info", {}):  # a quartic bond holds U0 at Rc, where its force is zero
-            per_bond, how = info["law_info"]["quartic_U0_J"][0], "estimated: U0 (the quartic's energy at Rc) per broken bond"
+        per_bond, how = _break_energy_per_bond(rundir, info)
         released = series[broken_col] * per_bond
         if "v_edriver" in series:  # what the driver's checks removed, counted exactly by the driver
             released = released + series["v_edriver"]
