@@ -76,10 +76,8 @@ def test_plain_lmp_gives_same_summary(driver_run, tmp_path):
     assert s["energy"]["final_J"] == pytest.approx(summary["energy"]["final_J"], rel=1e-9)
 
 
-@pytest.mark.mpi
-def test_mpiexec_lmp_deck_matches_serial_elastic(tmp_path):
-    """`mpiexec -n 2 lmp -in in.lmp` of an elastic deck gives the serial answer to round-off."""
-    c = case("wave_2d_kinematic", "interaction.breaking=false")
+def _serial_and_two_ranks(c, tmp_path):
+    """hlpm analyse of the case's deck run by `lmp -in` and by `mpiexec -n 2 lmp -in`: {1: .., 2: ..}."""
     res = {}
     for n in (1, 2):
         d = tmp_path / f"np{n}"
@@ -89,6 +87,13 @@ def test_mpiexec_lmp_deck_matches_serial_elastic(tmp_path):
         assert p.returncode == 0, p.stdout[-2000:]
         assert ("2 MPI processor grid" in p.stdout or "by 2 by" in p.stdout or "2 by 1" in p.stdout) == (n == 2)
         res[n] = analyse(d)
+    return res
+
+
+@pytest.mark.mpi
+def test_mpiexec_lmp_deck_matches_serial_elastic(tmp_path):
+    """`mpiexec -n 2 lmp -in in.lmp` of an elastic deck gives the serial answer to round-off."""
+    res = _serial_and_two_ranks(case("wave_2d_kinematic", "interaction.breaking=false"), tmp_path)
     for key, value in res[1]["metrics"].items():
         assert res[2]["metrics"][key] == pytest.approx(value, rel=1e-9)
 
@@ -99,15 +104,7 @@ def test_mpiexec_flat_punch_matches_serial(tmp_path):
     `mpiexec -n 2 lmp -in`: the serial impact metrics and energy to round-off."""
     from test_impact import _plate
 
-    c = _plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
-    res = {}
-    for n in (1, 2):
-        d = tmp_path / f"np{n}"
-        write_deck(c, d)
-        cmd = [str(BIN / "lmp"), "-in", "in.lmp"] if n == 1 else [str(BIN / "mpiexec"), "-n", "2", str(BIN / "lmp"), "-in", "in.lmp"]
-        p = subprocess.run(cmd, cwd=d, capture_output=True, text=True, env=hlpm_env())
-        assert p.returncode == 0, p.stdout[-2000:]
-        res[n] = analyse(d)
+    res = _serial_and_two_ranks(_plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]"), tmp_path)
     assert res[1]["metrics"]["peak_load_N"] > 100.0
     for key in ("peak_load_N", "time_of_peak_s", "deflection_at_peak_m", "impact_energy_J"):
         assert res[2]["metrics"][key] == pytest.approx(res[1]["metrics"][key], rel=1e-9), key
