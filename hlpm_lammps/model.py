@@ -28,6 +28,24 @@ class BondType:
     r_compress: float | None = None  # m, None: no compressive failure
     quartic: tuple | None = None  # bond_style quartic (K J/m^4, B1 m, B2 m, Rc m, U0 J): breaks itself at Rc
 
+    def energy(self, r):
+        """Energy (J) of bonds of this type at lengths r (m): the deck's bond_style formula
+        (harmonic k/2 (r - r0)^2, the table's U(r), the quartic polynomial)."""
+        if self.quartic is not None:
+            return potentials.quartic_energy_force(self.quartic, r)[0]
+        if self.table is not None:
+            return self.table.lookup(r)[0]
+        return 0.5 * self.k * (r - self.r0) ** 2
+
+    @property
+    def break_energy(self):
+        """Energy (J) a bond of this type holds at r_break, relative to r0 (None: unbreakable);
+        hlpm analyse counts LAMMPS' breaks with it, type by type."""
+        if self.r_break is None:
+            return None
+        e = self.energy(np.array([self.r_break, self.r0]))
+        return float(e[0] - e[1])
+
 
 @dataclass(frozen=True)
 class AngleType:

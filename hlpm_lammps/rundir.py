@@ -60,20 +60,6 @@ def prepare(outdir, model, write_files=True):
     return outdir
 
 
-
-def break_energy(bt):
-    """Energy (J) a bond of this type holds when it breaks at r_break, relative to r0 (None:
-    unbreakable): k/2 (r_break - r0)^2, the table's U(r_break) - U(r0), or the quartic's U0.
-    hlpm analyse counts LAMMPS' breaks with it, type by type."""
-    if bt.quartic is not None:
-        return float(bt.quartic[4])
-    if bt.r_break is None:
-        return None
-    if bt.table is not None and bt.table.lo <= min(bt.r0, bt.r_break) and max(bt.r0, bt.r_break) < bt.table.hi:
-        e, _ = bt.table.lookup(np.array([bt.r_break, bt.r0]))
-        return float(e[0] - e[1])
-    return 0.5 * bt.k * (bt.r_break - bt.r0) ** 2
-
 def model_info(model):
     """What the analysis needs besides the case (JSON-ready)."""
     cols = dict(probe_columns(model))
@@ -115,7 +101,7 @@ def model_info(model):
         "mass_kg": model.mass,
         "k_N_per_m": [bt.k for bt in model.bond_types],
         "r_break_m": [bt.r_break for bt in model.bond_types],
-        "break_energy_J": [break_energy(bt) for bt in model.bond_types],
+        "break_energy_J": [bt.break_energy for bt in model.bond_types],
         "r_compress_m": [bt.r_compress for bt in model.bond_types],
         "breaking": model.case.interaction.breaking,
         "bbox_m": [lo.tolist(), hi.tolist()],

@@ -142,13 +142,6 @@ def _angles(lmp):
     return np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4) if na else np.zeros((0, 4), np.int64)
 
 
-def _bond_energy(bt, r):
-    """Energy (J) of bonds of type bt at lengths r (m): the deck's bond_style formula."""
-    if bt.table is not None:
-        return bt.table.lookup(r)[0]
-    return 0.5 * bt.k * (r - bt.r0) ** 2
-
-
 def _delete(lmp, commands, last_special):
     """Run delete_bonds commands, rebuilding the special lists once, with the last of them."""
     for n, (group, cmd) in enumerate(commands):
@@ -167,7 +160,7 @@ def _crush(lmp, model, x):
     d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
     rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
     hit = np.flatnonzero(rsq < rc[tb[:, 0]] ** 2)
-    energy = sum(float(np.sum(_bond_energy(model.bond_types[t - 1], np.sqrt(rsq[hit][tb[hit, 0] == t]))))
+    energy = sum(float(np.sum(model.bond_types[t - 1].energy(np.sqrt(rsq[hit][tb[hit, 0] == t]))))
                  for t in np.unique(tb[hit, 0]))
     if hit.size and model.angle_types:
         # the angles on a crushed bond first (angle types are sectors: one corner per delete_bonds)
