@@ -146,6 +146,11 @@ class Model:
         return ([self.impactor] if self.impactor is not None else []) + list(self.supports)
 
     @property
+    def all_positions(self):
+        """(n + rigid, 3) m: the specimen's positions, then the rigid particles', in id order."""
+        return np.vstack([self.positions] + [r.position[None, :] for r in self.rigid])
+
+    @property
     def quartic(self):
         """Whether the bonds are ``bond_style quartic`` (its restrictions: _quartic_restrictions)."""
         return self.bond_types[0].quartic is not None

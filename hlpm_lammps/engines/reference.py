@@ -54,10 +54,6 @@ def _load_arrays(model):
     return fext, fixed, v
 
 
-def _all_positions(model):
-    return np.vstack([model.positions] + [r.position[None, :] for r in model.rigid])
-
-
 def _masses(model):
     return np.concatenate([np.full(model.n_particles, model.mass), [r.mass for r in model.rigid]])
 
@@ -65,7 +61,7 @@ def _masses(model):
 def initial_forces(model):
     """Forces (n, 3) N on every particle at the model's positions, loads applied, as at step 0."""
     fext, fixed, v = _load_arrays(model)
-    f, _ = ForceField(model).compute(_all_positions(model), v)
+    f, _ = ForceField(model).compute(model.all_positions, v)
     f += fext
     f[fixed] = 0.0
     return f
@@ -76,7 +72,7 @@ def run(model, outdir, progress=True, **_):
     outdir = Path(outdir)
     case = model.case
     dt = model.dt
-    x = _all_positions(model)
+    x = model.all_positions
     n = len(x)
     mass = _masses(model)
     fext, fixed, v = _load_arrays(model)

@@ -18,7 +18,7 @@ def write_data(model, path, length=1.0):
     """length: data-file length units per metre (the deck's, model.deck_length; 1 = SI)."""
     n, m = model.n_particles, model.n_bonds
     rigid = model.rigid
-    allpos = np.vstack([model.positions] + [r.position[None, :] for r in rigid]) * length
+    allpos = model.all_positions * length
     lo = allpos.min(axis=0)
     hi = allpos.max(axis=0)
     r0 = model.case.lattice.r0 * length
