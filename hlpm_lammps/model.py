@@ -329,7 +329,7 @@ def _deflection_probe(model):
     beam, the back-face centre of a plate."""
     from .loads import Probe
 
-    down = impact_axis(model.impactor.gravity, model.impactor.velocity)
+    down = model.impactor.axis
     x = model.positions
     depth = x @ down
     far = np.flatnonzero(depth >= depth.max() - 0.25 * model.case.lattice.r0)
@@ -415,18 +415,15 @@ def build_model(case):
         axis = impact_axis(imp.gravity, imp.velocity)
         if imp.shape == "flat":
             _flat_punch_checks(case, axis, model.dimension)
-            axis = np.round(axis)
             # the core reaches far behind the face: 10 x the specimen's extent, at least 100 radii
             extent = float(np.linalg.norm(positions.max(axis=0) - positions.min(axis=0)))
-            model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
-                                      np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],
-                                      imp.edge_radius + 0.5 * spec.r0, shape="flat",
-                                      core_radius=imp.radius - imp.edge_radius, core_offset=imp.edge_radius, axis=axis,
-                                      core_length=max(10.0 * extent, 100.0 * imp.radius))
+            nose = dict(r_cut=imp.edge_radius + 0.5 * spec.r0, shape="flat", axis=np.round(axis),
+                        core_radius=imp.radius - imp.edge_radius, core_offset=imp.edge_radius,
+                        core_length=max(10.0 * extent, 100.0 * imp.radius))
         else:
-            model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
-                                      np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0],
-                                      imp.radius + 0.5 * spec.r0, axis=axis)
+            nose = dict(r_cut=imp.radius + 0.5 * spec.r0, axis=axis)
+        model.impactor = Impactor(imp.mass, np.asarray(imp.position, float), np.asarray(imp.velocity, float),
+                                  np.asarray(imp.gravity, float), imp.contact_stiffness * ks[0], **nose)
         model.probes = model.probes + [_deflection_probe(model)]
     model.supports = [Support(np.asarray(sp.center, float), sp.contact_stiffness * ks[0], sp.radius + 0.5 * spec.r0, m)
                       for sp in case.supports]
