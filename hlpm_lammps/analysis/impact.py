@@ -18,7 +18,9 @@ def _dim(info):
     return info["dimension"]
 
 
-def _vec(series, q, info):
+def impactor_vector(series, q, info):
+    """(rows, dim) series of the impactor's displacement (q = "u", m), velocity ("v", m/s) or total
+    force ("f", N)."""
     return np.column_stack([series[f"v_imp{q}{ax}"] for ax in "xyz"[: _dim(info)]])
 
 
@@ -33,7 +35,7 @@ def down(info):
 def reaction_force(series, info):
     axis = down(info)
     imp = info["impactor"]
-    f = _vec(series, "f", info)
+    f = impactor_vector(series, "f", info)
     weight = imp["mass_kg"] * np.asarray(imp["gravity_m_s2"][: _dim(info)])
     return -((f - weight) @ axis)
 
@@ -44,8 +46,8 @@ def impact_metrics(series, info):
     axis = down(info)
     imp = info["impactor"]
     M, g = imp["mass_kg"], float(np.linalg.norm(imp["gravity_m_s2"]))
-    travel = _vec(series, "u", info) @ axis
-    speed = _vec(series, "v", info) @ axis
+    travel = impactor_vector(series, "u", info) @ axis
+    speed = impactor_vector(series, "v", info) @ axis
     touching = np.flatnonzero(rf > 0)
     if touching.size == 0:
         return {"peak_load_N": 0.0, "time_of_peak_s": None, "deflection_at_peak_m": None, "impact_energy_J": 0.0,
@@ -77,20 +79,20 @@ EXPERIMENT = {
 }
 
 
-def impact_plots(rundir, series, info, case_name):
-    """load_time.png and load_deflection.png, with the experiment's peak drawn in."""
+def impact_plots(rundir, series, info, case_name, m):
+    """load_time.png and load_deflection.png, with the experiment's peak drawn in (m: the run's
+    impact_metrics)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    m = impact_metrics(series, info)
     if m["contact_time_s"] is None:
         return
     t = series["v_t"]
     rf = reaction_force(series, info)
     axis = down(info)
-    travel = _vec(series, "u", info) @ axis
+    travel = impactor_vector(series, "u", info) @ axis
     c = int(np.flatnonzero(rf > 0)[0])
     tc, dc = t[c:] - t[c], travel[c:] - travel[c]
     exp = EXPERIMENT.get(case_name, {})

@@ -167,9 +167,10 @@ def analyse(rundir, engine=None, wall_s=None):
     if "impact" in case.get("outputs", {}).get("metrics", []):
         from .impact import impact_metrics, impact_plots
 
-        metrics.update(impact_metrics(series, info))
+        m = impact_metrics(series, info)
+        metrics.update(m)
         if case.get("outputs", {}).get("images"):
-            impact_plots(rundir, series, info, info["case"])
+            impact_plots(rundir, series, info, info["case"], m)
     if "spall" in case.get("outputs", {}).get("metrics", []):
         from .fracture import spall
 
@@ -228,13 +229,13 @@ def analyse(rundir, engine=None, wall_s=None):
             for key, col in p["columns"].items():
                 q[key + ("_m" if key.startswith("u") else "_m_s")] = series[col]
         if info.get("impactor"):
-            from .impact import reaction_force
+            from .impact import impactor_vector, reaction_force
 
             ig = h5.create_group("impactor")
             ig["reaction_force_N"] = reaction_force(series, info)
             axes = "xyz"[: info["dimension"]]
-            ig["displacement_m"] = np.column_stack([series[f"v_impu{ax}"] for ax in axes])
-            ig["velocity_m_s"] = np.column_stack([series[f"v_impv{ax}"] for ax in axes])
+            ig["displacement_m"] = impactor_vector(series, "u", info)
+            ig["velocity_m_s"] = impactor_vector(series, "v", info)
             probe = next((p for p in info["probes"] if p["name"] == "specimen_deflection"), None)
             if probe is not None:  # run folders written before the probe existed have none
                 from .impact import down
