@@ -186,20 +186,17 @@ def _punch_commands(model):
     wall/region on the specimen (E = K (r_cut - d)^2, d the distance to the core), and the wall's
     reaction on the impactor (fix addforce after it, so it reads this step's force)."""
     imp = model.impactor
-    pid = model.n_particles + 1
     a = int(np.flatnonzero(imp.axis)[0])  # the impact axis: imp.axis = -up along coordinate a
     up = -imp.axis[a]
     near = imp.position[a] + up * imp.core_offset  # the core's face
     lo, hi = sorted((near, near + up * imp.core_length))
     c1, c2 = (imp.position[b] for b in range(3) if b != a)
-    lines = ["# flat punch: region = its core cylinder (radius - edge radius, behind the face by the edge radius),",
-             "# following the impactor particle; the specimen touches it through fix wall/region",
-             "group           specimen type 1"]
-    for b, ax in enumerate("xyz"):
-        lines.append(f"variable        punchd{ax} equal {ax}[{pid}]-({_num(imp.position[b])})")
-    lines += [
+    lines = [
+        "# flat punch: region = its core cylinder (radius - edge radius, behind the face by the edge radius),",
+        "# moved by the impactor's displacement v_impu*; the specimen touches it through fix wall/region",
+        "group           specimen type 1",
         f"region          punch cylinder {'xyz'[a]} {_num(c1)} {_num(c2)} {_num(imp.core_radius)} {_num(lo)} {_num(hi)} "
-        "side out move v_punchdx v_punchdy v_punchdz units box",
+        "side out move v_impux v_impuy v_impuz units box",
         f"fix             punch specimen wall/region punch harmonic {_num(imp.k / 2.0)} 1.0 {_num(imp.r_cut)}",
         "fix_modify      punch energy yes",
     ]
@@ -217,6 +214,7 @@ def _impactor_commands(model):
         lines += [
             "# ---- rigid impactor: one particle of type 2 (mass M), gravity M g on it alone ----",
             "group           impactor type 2",
+            *(cmd for _, cmd in impactor_columns(model) if cmd),  # its displacement, velocity, force
             f"velocity        impactor set {_num(imp.velocity[0])} {_num(imp.velocity[1])} {_num(imp.velocity[2])} sum no units box",
             f"fix             impg impactor addforce {_num(g[0])} {_num(g[1])} {_num(g[2])}",
         ]
@@ -332,7 +330,7 @@ def render(model):
         load_commands="\n".join(loads) or "# (none)",
         enforce2d="fix             plane all enforce2d" if model.dimension == 2 else "",
         break_commands="\n".join(breaks),
-        probe_variables="\n".join(cmd for _, cmd in probe_columns(model) + impactor_columns(model) if cmd),
+        probe_variables="\n".join(cmd for _, cmd in probe_columns(model)),
         impactor_commands=_impactor_commands(model),
         # rigid particles are far bigger than r0; a quartic chain's pair list lives in a box one r0 wide
         neigh_style=("nsq" if model.n_particles < 2000 else "multi") if model.rigid or (
