@@ -54,6 +54,11 @@ def _num(d, key, where, default=None, positive=False, required=False, lo=None, h
     return v
 
 
+def _pad3(v):
+    """A 1-, 2- or 3-component vector as a 3-tuple, missing components 0 (None stays None)."""
+    return None if v is None else tuple(v) + (0.0,) * (3 - len(v))
+
+
 def _choice(d, key, where, choices, default):
     v = d.get(key, default)
     if v not in choices:
@@ -248,9 +253,9 @@ class BodySpec:
             raise CaseError(f"{w}.size is required (body extent [Lx, Ly, Lz], m)")
         if any(s < 0 for s in size):
             raise CaseError(f"{w}.size = {list(size)}: lengths must be >= 0 (m)")
-        size = tuple(size) + (0.0,) * (3 - len(size))
+        size = _pad3(size)
         origin = _vector(d, "origin", w, default=(0.0, 0.0, 0.0), n=(1, 2, 3))
-        origin = tuple(origin) + (0.0,) * (3 - len(origin))
+        origin = _pad3(origin)
         holes = []
         for j, h in enumerate(d.get("holes", [])):
             hw = f"{w}.holes.{j}"
@@ -258,7 +263,7 @@ class BodySpec:
             c = _vector(h, "center", hw, n=(2, 3))
             if c is None:
                 raise CaseError(f"{hw}.center is required ([x, y], m)")
-            holes.append(HoleSpec(tuple(c) + (0.0,) * (3 - len(c)), _num(h, "radius", hw, positive=True, required=True)))
+            holes.append(HoleSpec(_pad3(c), _num(h, "radius", hw, positive=True, required=True)))
         notches = []
         for j, n in enumerate(d.get("notches", [])):
             if not isinstance(n, list) or len(n) != 4:
@@ -307,9 +312,7 @@ class LoadSpec:
         else:
             raise CaseError(f"{w}.where is required: a face ({', '.join(FACES)}) or a box [xlo, xhi, ylo, yhi, zlo, zhi] (m)")
         stress = _num(d, "stress", w)
-        velocity = _vector(d, "velocity", w, n=(1, 2, 3))
-        if velocity is not None:
-            velocity = tuple(velocity) + (0.0,) * (3 - len(velocity))
+        velocity = _pad3(_vector(d, "velocity", w, n=(1, 2, 3)))
         if kind == "traction" and stress is None:
             raise CaseError(f"{w}.stress is required for a traction load (Pa, > 0 pushes into the body)")
         if kind == "traction" and isinstance(where, tuple | list) or kind == "traction" and where == "all":
@@ -369,7 +372,6 @@ class ImpactorSpec:
         vel = _vector(d, "velocity", w, n=(2, 3))
         if pos is None or vel is None:
             raise CaseError("impactor.position ([x, y], m) and impactor.velocity ([vx, vy], m/s) are required")
-        pad = lambda v: tuple(v) + (0.0,) * (3 - len(v))  # noqa: E731
         g = _vector(d, "gravity", w, default=(0.0, -9.80, 0.0), n=(2, 3))
         radius = _num(d, "radius", w, positive=True, required=True)
         shape = _choice(d, "shape", w, ("round", "flat"), "round")
@@ -387,7 +389,7 @@ class ImpactorSpec:
                 raise CaseError("impactor.contact = 'no_slip' is implemented for the round nose only; "
                                 "the flat punch's contact is 'penalty' (frictionless)")
         return cls(_num(d, "mass", w, positive=True, required=True), radius,
-                   pad(pos), pad(vel), pad(g), _num(d, "contact_stiffness", w, default=1.0, positive=True),
+                   _pad3(pos), _pad3(vel), _pad3(g), _num(d, "contact_stiffness", w, default=1.0, positive=True),
                    contact, _num(d, "no_slip_damping", w, default=0.25, positive=True, hi=1.0), shape, edge)
 
 
@@ -408,7 +410,7 @@ class SupportSpec:
         c = _vector(d, "center", w, n=(2, 3))
         if c is None:
             raise CaseError(f"{w}.center is required ([x, y], m)")
-        return cls(tuple(c) + (0.0,) * (3 - len(c)), _num(d, "radius", w, positive=True, required=True),
+        return cls(_pad3(c), _num(d, "radius", w, positive=True, required=True),
                    _num(d, "contact_stiffness", w, default=1.0, positive=True))
 
 
@@ -453,8 +455,7 @@ class ProbeSpec:
         frac = _vector(d, "at_frac", w, n=(1, 2, 3))
         if (at is None) == (frac is None):
             raise CaseError(f"{w}: give exactly one of 'at' (point, m) or 'at_frac' (fractions of the model's bounding box)")
-        pad = lambda v: None if v is None else tuple(v) + (0.0,) * (3 - len(v))  # noqa: E731
-        return cls(str(d.get("name", f"probe{i}")), pad(at), pad(frac))
+        return cls(str(d.get("name", f"probe{i}")), _pad3(at), _pad3(frac))
 
 
 @dataclass(frozen=True)
