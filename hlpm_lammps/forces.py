@@ -261,7 +261,7 @@ class ImpactorForces:
         self.n = n_all
         self.K = rigid.k / 2.0
         self.rc = rigid.r_cut
-        self.gamma_t = getattr(rigid, "gamma_t", 0.0)
+        self.gamma_t = rigid.gamma_t
         self.skin = 0.3 * model.case.lattice.r0
         self.x_built = None
 
@@ -343,7 +343,7 @@ class ForceField:
         self.bonds = BondForces(model)
         self.angles = AngleForces(model)
         self.contact = ContactForces(model, self.bonds) if model.contact is not None else None
-        self.rigid = [(FlatPunchForces if getattr(r, "shape", "round") == "flat" else ImpactorForces)(
+        self.rigid = [(FlatPunchForces if r.shape == "flat" else ImpactorForces)(
             model, self.n, model.n_particles + i, r) for i, r in enumerate(model.rigid)]
         for kernel in (self.bonds, self.angles, self.contact):
             if kernel is not None:

@@ -108,6 +108,9 @@ class Support:
     r_cut: float  # m, radius + r0 / 2
     mass: float  # kg, a specimen particle's (it never moves: fix setforce 0 / held in place)
 
+    shape = "round"  # a disc or sphere, touched like a round impactor nose
+    gamma_t = 0.0  # frictionless
+
 
 @dataclass
 class Model:

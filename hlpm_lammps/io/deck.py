@@ -153,7 +153,7 @@ def _pair_lines(model):
     if model.contact is not None:
         lines.append(f"pair_coeff      1 1 {hc}{_num(model.contact.k / 2.0)} {_num(model.contact.r_cut * s)}")
     for t, r in enumerate(rigid):
-        if getattr(r, "shape", "round") == "round":  # a flat punch touches through fix wall/region
+        if r.shape == "round":  # a flat punch touches through fix wall/region
             lines.append(f"pair_coeff      1 {t + 2} {hc}{_num(r.k / 2.0)} {_num(r.r_cut)}")
     if drag:
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {_num(model.impactor.gamma_t)} 0.0 0.0 {_num(model.impactor.r_cut)}")
