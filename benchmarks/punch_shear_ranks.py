@@ -11,28 +11,20 @@ Usage: python benchmarks/punch_shear_ranks.py [--steps 600] [--repeat 3] [--set 
 
 import argparse
 import json
-import subprocess
 import sys
 import tempfile
-import time
 from importlib import resources
 from pathlib import Path
 
 from hlpm_lammps import build_model, load_case
 from hlpm_lammps.engines.lammps import write_deck
 from hlpm_lammps.io.lammps_data import write_data
-
-BIN = Path(sys.executable).parent
+from throughput import raw_lmp  # benchmarks/throughput.py: lmp -in (under mpiexec -n N), timed
 
 
 def timed(deck, ranks):
     """(wall time of the process, LAMMPS' loop time of the deck's last run) in s."""
-    cmd = [str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.raw", "-screen", "none"]
-    if ranks > 1:
-        cmd = [str(BIN / "mpiexec"), "-n", str(ranks)] + cmd
-    t = time.perf_counter()
-    subprocess.run(cmd, cwd=deck, check=True)
-    wall = time.perf_counter() - t
+    wall = raw_lmp(deck, ranks)  # writes log.raw
     loops = [ln for ln in (deck / "log.raw").read_text().splitlines() if ln.startswith("Loop time of")]
     return wall, float(loops[-1].split()[3])
 
