@@ -246,7 +246,19 @@ class ContactForces:
         return energy
 
 
-class ImpactorForces:
+class _RigidContact:
+    """A rigid particle (index ``index`` of n_all) touching the specimen's particles (the first
+    n_particles) with E = K (r_cut - d)^2, K = k_c / 2; subclasses define d."""
+
+    def __init__(self, model, n_all, index, rigid):
+        self.n_specimen = model.n_particles
+        self.p = index
+        self.n = n_all
+        self.K = rigid.k / 2.0
+        self.rc = rigid.r_cut
+
+
+class ImpactorForces(_RigidContact):
     """Penalty contact of a rigid particle (impactor or support) with the specimen: a specimen
     particle closer than r_cut to its centre is pushed away along the line of centres,
     E = K (r_cut - d)^2, K = k_c / 2 (LAMMPS ``pair_coeff 1 2`` of ``harmonic/cut``).
@@ -256,11 +268,7 @@ class ImpactorForces:
     Candidates within r_cut + skin are refreshed when anything moved more than skin/2."""
 
     def __init__(self, model, n_all, index, rigid):
-        self.n_specimen = model.n_particles
-        self.p = index
-        self.n = n_all
-        self.K = rigid.k / 2.0
-        self.rc = rigid.r_cut
+        super().__init__(model, n_all, index, rigid)
         self.gamma_t = rigid.gamma_t
         self.skin = 0.3 * model.case.lattice.r0
         self.x_built = None
@@ -286,7 +294,7 @@ class ImpactorForces:
         return energy
 
 
-class FlatPunchForces:
+class FlatPunchForces(_RigidContact):
     """Penalty contact of a flat-ended cylindrical punch (an impactor of shape "flat") with the
     specimen.  d is a particle's distance to the solid core cylinder (radius core_radius, its face
     core_offset behind the punch face, core_length long); a particle with d < r_cut is pushed out
@@ -296,11 +304,7 @@ class FlatPunchForces:
     core has no normal: LAMMPS stops with an error there, and so does this kernel."""
 
     def __init__(self, model, n_all, index, punch):
-        self.n_specimen = model.n_particles
-        self.p = index
-        self.n = n_all
-        self.K = punch.k / 2.0
-        self.rc = punch.r_cut
+        super().__init__(model, n_all, index, punch)
         self.R = punch.core_radius
         self.up = -np.asarray(punch.axis, float)  # from the face into the punch
         self.offset = punch.core_offset
