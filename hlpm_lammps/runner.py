@@ -24,7 +24,7 @@ def run_case(case, engine="lammps", outdir=None, progress=True):
     if rank == 0:
         prepare(outdir, model)
     result = get_engine(engine).run(model, outdir, progress=progress)
-    if result.extra.get("rank", 0) != 0:
+    if result.rank != 0:
         _mpi.barrier()
         return None, result
     try:
@@ -37,7 +37,7 @@ def run_case(case, engine="lammps", outdir=None, progress=True):
 def _finish(engine, outdir, result):
     atomic_write_json(
         outdir / "engine.json",
-        {"engine": engine, "driver": "python", "wall_s": result.wall_s, "mpi_ranks": result.extra.get("mpi_ranks", 1)},
+        {"engine": engine, "driver": "python", "wall_s": result.wall_s, "mpi_ranks": result.mpi_ranks},
     )
     return analyse(outdir)
 

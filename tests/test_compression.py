@@ -87,11 +87,11 @@ def test_compression_with_angles_identical_on_both_engines(tmp_path):
     assert crushed["reference"] == crushed["lammps"] > 0
     sets = {e: set(map(tuple, r.bonds.tolist())) for e, r in res.items()}
     assert sets["reference"] == sets["lammps"]
-    assert _angle_set(res["reference"].extra["angles"]) == _angle_set(res["lammps"].extra["angles"])
+    assert _angle_set(res["reference"].angles) == _angle_set(res["lammps"].angles)
     # every surviving angle has both of its bonds
     intact = sets["reference"]
     assert all((min(a, c), max(a, c)) in intact and (min(c, b), max(c, b)) in intact
-               for a, c, b in res["reference"].extra["angles"].tolist())
+               for a, c, b in res["reference"].angles.tolist())
 
 
 def test_compression_threshold_errors():
@@ -124,14 +124,14 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
               "interaction.angle_limits=[57.0, 63.0]", "geometry.bodies.0.size=[0.127, 0.012991]")
     assert len(m.angle_types) == 6 and np.bincount(m.angle_type).min() > 0.99 * m.n_angles / 6
     res = {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ENGINES}
-    sets = {e: _angle_set(r.extra["angles"]) for e, r in res.items()}
+    sets = {e: _angle_set(r.angles) for e, r in res.items()}
     assert sets["reference"] == sets["lammps"]
     r = res["reference"]
     intact = set(map(tuple, r.bonds.tolist()))
     a, c, b = m.angles.T
     with_bonds = sum((min(x, y), max(x, y)) in intact and (min(y, z), max(y, z)) in intact for x, y, z in zip(a, c, b))
     assert len(sets["reference"]) < with_bonds
-    t = r.extra["angles"]
+    t = r.angles
     u, v = r.positions[t[:, 0]] - r.positions[t[:, 1]], r.positions[t[:, 2]] - r.positions[t[:, 1]]
     th = np.degrees(np.arccos(np.sum(u * v, axis=1) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)))
     # within the limits at the last check (the run's last step is a check step: break_every = 1)

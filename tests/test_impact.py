@@ -81,7 +81,7 @@ def test_no_slip_contact_drags_the_particle_along(engine, contact, tmp_path):
     if contact == "no_slip":
         # the drag keeps the slip at a fraction of a percent of the nose's sideways speed (measured
         # 0.6 %: the drag lags by a relaxation time m / gamma_t, a few steps, while the contact lasts ~100)
-        assert vy == pytest.approx(res.extra["impactor_velocity"][1], rel=0.01)
+        assert vy == pytest.approx(res.impactor_velocity[1], rel=0.01)
     else:
         assert vy < -0.05
 
@@ -110,7 +110,7 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     from hlpm_lammps import build_model
 
     m = build_model(c)
-    px = m.mass * res.velocities[:, 0].sum() + c.impactor.mass * res.extra["impactor_velocity"][0]
+    px = m.mass * res.velocities[:, 0].sum() + c.impactor.mass * res.impactor_velocity[0]
     assert abs(px) < 1e-9 * c.impactor.mass * 5.0
     # mid-span deflection of the beam's bottom (the particle under the nose): it follows the
     # impactor, less the local indentation, and springs back

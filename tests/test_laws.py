@@ -228,9 +228,9 @@ def test_three_body_breaking_identical_on_both_engines(law, nu, tmp_path):
     br = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
     bl = set(map(tuple, m.bonds.tolist())) - set(map(tuple, l.bonds.tolist()))
     assert len(br) > 0 and br == bl
-    assert r.extra["n_angles"] == l.extra["n_angles"] < m.n_angles
+    assert r.n_angles == l.n_angles < m.n_angles
     # the reference's surviving angles are exactly those with both bonds intact
     intact = set(map(tuple, r.bonds.tolist()))
     a, c, b = m.angles.T
     alive = [(min(x, y), max(x, y)) in intact and (min(y, z), max(y, z)) in intact for x, y, z in zip(a, c, b)]
-    assert sum(alive) == r.extra["n_angles"]
+    assert sum(alive) == r.n_angles

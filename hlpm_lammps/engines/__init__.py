@@ -1,29 +1,20 @@
-"""Engines: ``run(model, outdir, progress=True) -> Result``; one interface, two implementations."""
+"""Engines: one contract (:class:`~hlpm_lammps.engines.base.Engine`), two implementations.
 
-from dataclasses import dataclass, field
+``get_engine("lammps" | "reference")`` returns an object with ``run(model, outdir, *, progress)``
+and ``initial_forces(model, workdir)``; both return SI values sorted by particle id.
+"""
 
-import numpy as np
+from .base import ENGINES, Engine, Result
 
-ENGINES = ("lammps", "reference")
-
-
-@dataclass
-class Result:
-    """Final state of a run, sorted by particle id (index = id - 1), SI units."""
-
-    engine: str
-    positions: np.ndarray  # (n, 3) m
-    velocities: np.ndarray  # (n, 3) m/s
-    bonds: np.ndarray  # (m, 2) 0-based, intact bonds at the end
-    wall_s: float
-    extra: dict = field(default_factory=dict)
+__all__ = ["ENGINES", "Engine", "Result", "get_engine"]
 
 
 def get_engine(name):
+    """The engine called ``name`` (one of :data:`ENGINES`)."""
     if name == "lammps":
-        from . import lammps as mod
+        from .lammps import ENGINE
     elif name == "reference":
-        from . import reference as mod
+        from .reference import ENGINE
     else:
         raise ValueError(f"unknown engine {name!r}; choose one of {', '.join(ENGINES)}")
-    return mod
+    return ENGINE

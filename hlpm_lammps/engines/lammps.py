@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import Result
+from .base import Result
 from .. import _mpi
 from ..io.deck import TABLE_FILE, render, series_length_powers, split_run, tabulated, write_tables
 from ..io.dump import outputs_to_si
@@ -51,7 +51,7 @@ def write_deck(model, outdir):
     return text
 
 
-def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
+def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
     """Run the model's deck in outdir; returns the final state.
 
     write_inputs: write data.lmp and in.lmp first (False: they are there already, e.g. from
@@ -120,14 +120,10 @@ def run(model, outdir, progress=True, chunks=20, write_inputs=True, **_):
         lmp.close()
     if rank == 0:
         outputs_to_si(outdir, model.deck_length, series_length_powers(model))
-    extra = {}
     q = model.n_particles
-    if model.impactor is not None:
-        extra = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()}
-    x, v = x[:q], v[:q]
-    return Result("lammps", x, v, bonds, wall,
-                  {"atom_steps_per_s": n * n_total / max(wall, 1e-12), "mpi_ranks": nprocs, "rank": rank,
-                   "n_angles": n_angles, "angles": angles, **extra})
+    imp = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()} if model.impactor is not None else {}
+    return Result("lammps", x[:q], v[:q], bonds, angles, wall, n * n_total / max(wall, 1e-12),
+                  mpi_ranks=nprocs, rank=rank, **imp)
 
 
 def _bonds(lmp):
@@ -220,9 +216,9 @@ def _set_up(model, outdir):
         lmp.close()
 
 
-def initial_forces(model, outdir):
+def initial_forces(model, workdir):
     """Forces (n, 3) N after ``run 0`` of the model's deck (loads applied), sorted by id."""
-    with _set_up(model, outdir) as lmp:
+    with _set_up(model, workdir) as lmp:
         lmp.command("run 0 post no")
         n = lmp.get_natoms()
         return np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3) / model.deck_length
@@ -261,10 +257,25 @@ def info():
 
 
 def wall_from_log(path):
-    """Total wall time (s) from a log.lammps ('Total wall time: h:mm:ss'), or None."""
+    """Seconds LAMMPS spent in its time loops: the sum of log.lammps' 'Loop time of' lines, or None."""
     try:
         text = Path(path).read_text()
     except OSError:
         return None
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on", text)
     return sum(float(t) for t in loops) if loops else None
+
+
+class LammpsEngine:
+    """The :class:`~hlpm_lammps.engines.base.Engine` that drives LAMMPS through its Python module."""
+
+    name = "lammps"
+
+    def run(self, model, outdir, *, progress=True, **options):
+        return run(model, outdir, progress=progress, **options)
+
+    def initial_forces(self, model, workdir):
+        return initial_forces(model, workdir)
+
+
+ENGINE = LammpsEngine()

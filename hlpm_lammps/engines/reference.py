@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import Result
+from .base import Result
 from ..forces import ForceField
 from ..io.dump import write_dump_frame, write_series
 from ..io.deck import load_columns, series_columns
@@ -58,8 +58,9 @@ def _masses(model):
     return np.concatenate([np.full(model.n_particles, model.mass), [r.mass for r in model.rigid]])
 
 
-def initial_forces(model):
-    """Forces (n, 3) N on every particle at the model's positions, loads applied, as at step 0."""
+def initial_forces(model, workdir=None):
+    """Forces (n, 3) N on every particle at the model's positions, loads applied, as at step 0
+    (workdir: unused, the reference engine writes nothing for it)."""
     fext, fixed, v = _load_arrays(model)
     f, _ = ForceField(model).compute(model.all_positions, v)
     f += fext
@@ -67,7 +68,7 @@ def initial_forces(model):
     return f
 
 
-def run(model, outdir, progress=True, **_):
+def run(model, outdir, *, progress=True):
     """Integrate the model; writes data.lmp, series.dat, dump.lammpstrj, broken_bonds.dat into outdir."""
     outdir = Path(outdir)
     case = model.case
@@ -184,11 +185,22 @@ def run(model, outdir, progress=True, **_):
         fh.write("# step id1 id2 (bond broken at this step; ids 1-based)\n")
         for s, a, b in log.tolist():
             fh.write(f"{s} {a} {b}\n")
-    extra_imp = {}
-    if imp is not None:
-        q = model.n_particles
-        extra_imp = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()}
-    x, v = x[: model.n_particles], v[: model.n_particles]
-    return Result("reference", x, v, field.bonds.pairs.copy(), wall, {"atom_steps_per_s": n * model.n_steps / max(wall, 1e-12),
-                                                                    "n_angles": len(field.angles.triplets),
-                                                                    "angles": field.angles.triplets.copy(), **extra_imp})
+    q = model.n_particles
+    rigid = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()} if imp is not None else {}
+    return Result("reference", x[:q], v[:q], field.bonds.pairs.copy(), field.angles.triplets.copy(), wall,
+                  n * model.n_steps / max(wall, 1e-12), **rigid)
+
+
+class ReferenceEngine:
+    """The :class:`~hlpm_lammps.engines.base.Engine` of the NumPy reference integrator."""
+
+    name = "reference"
+
+    def run(self, model, outdir, *, progress=True):
+        return run(model, outdir, progress=progress)
+
+    def initial_forces(self, model, workdir=None):
+        return initial_forces(model, workdir)
+
+
+ENGINE = ReferenceEngine()
