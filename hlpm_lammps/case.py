@@ -22,8 +22,7 @@ FACES = ("left", "right", "bottom", "top", "back", "front", "all")
 METRICS = ("wave_speed", "spall", "fracture", "impact")
 
 
-class CaseError(ValueError):
-    """A case file or override that cannot be run; the message names the field."""
+from .errors import CaseError  # noqa: E402,F401  (re-exported)
 
 
 def _check_keys(d, allowed, where):

@@ -209,7 +209,7 @@ class ContactForces:
         self.n = model.n_particles
         self.K = model.contact.k / 2.0
         self.rc = model.contact.r_cut
-        self.skin = 0.3 * model.case.lattice.r0
+        self.skin = model.skin
         self.bonds = bonds
         self.n_specimen = model.n_particles
         self.x_built = None
@@ -270,7 +270,7 @@ class ImpactorForces(_RigidContact):
     def __init__(self, model, n_all, index, rigid):
         super().__init__(model, n_all, index, rigid)
         self.gamma_t = rigid.gamma_t
-        self.skin = 0.3 * model.case.lattice.r0
+        self.skin = model.skin
         self.x_built = None
 
     def compute(self, x, f, v=None):

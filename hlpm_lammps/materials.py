@@ -55,11 +55,6 @@ class Material:
             return self.sigma_ts / self.E
         return None
 
-    @property
-    def bar_speed(self):
-        """Thin-bar wave speed sqrt(E/rho), m/s."""
-        return (self.E / self.rho) ** 0.5
-
 
 def preset(name):
     """Return the preset parameters of a named material (a dict, SI units)."""

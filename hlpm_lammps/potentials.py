@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .case import CaseError
+from .errors import CaseError
 
 SQRT3 = math.sqrt(3.0)
 

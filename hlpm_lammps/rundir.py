@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError, dumps_toml
-from .io.deck import probe_columns, series_columns, series_length_powers
+from .io.columns import probe_columns, series_columns, series_length_powers
 
 
 def atomic_write_text(path, text):
@@ -42,14 +42,12 @@ def check_outdir(outdir, case):
     return text
 
 
-def prepare(outdir, model, write_files=True):
+def prepare(outdir, model):
     """Create/refresh the run directory: case.toml, model.json; drop stale results.
 
     The engines write their own inputs (data.lmp, in.lmp)."""
     outdir = Path(outdir)
     text = check_outdir(outdir, model.case)
-    if not write_files:
-        return outdir
     outdir.mkdir(parents=True, exist_ok=True)
     for stale in ("summary.json", "results.h5", "series.dat", "dump.lammpstrj", "bonds.dump", "broken_bonds.dat", "engine.json", "data.lmp", "in.lmp", "log.lammps"):
         p = outdir / stale
@@ -62,7 +60,7 @@ def prepare(outdir, model, write_files=True):
 
 def model_info(model):
     """What the analysis needs besides the case (JSON-ready)."""
-    cols = dict(probe_columns(model))
+    cols = {c.name for c in probe_columns(model)}
     probes = []
     axes = "xyz"[: model.dimension]
     for p, probe in enumerate(model.probes):
@@ -88,7 +86,7 @@ def model_info(model):
         )
     lo, hi = model.positions.min(axis=0), model.positions.max(axis=0)
     return {
-        "case": model.case.name,
+        "case": model.name,
         "dimension": model.dimension,
         "n_particles": model.n_particles,
         "n_bonds": model.n_bonds,
@@ -103,9 +101,10 @@ def model_info(model):
         "r_break_m": [bt.r_break for bt in model.bond_types],
         "break_energy_J": [bt.break_energy for bt in model.bond_types],
         "r_compress_m": [bt.r_compress for bt in model.bond_types],
-        "breaking": model.case.interaction.breaking,
+        "breaking": model.breaking,
         "bbox_m": [lo.tolist(), hi.tolist()],
-        "series_columns": series_columns(model),
+        "series_columns": [c.name for c in series_columns(model)],
+        "series_units": {c.name: c.unit for c in series_columns(model)},
         "impactor": None if model.impactor is None else {
             "id": model.n_particles + 1, "mass_kg": model.impactor.mass,
             "position_m": model.impactor.position.tolist(), "velocity_m_s": model.impactor.velocity.tolist(),
@@ -116,14 +115,14 @@ def model_info(model):
         "supports": [{"id": model.n_particles + (model.impactor is not None) + i + 1,
                       "position_m": sp.position.tolist(), "contact_k_N_per_m": sp.k, "contact_cut_m": sp.r_cut}
                      for i, sp in enumerate(model.supports)],
-        "r0_m": model.case.lattice.r0,
+        "r0_m": model.r0,
         "deck_length_per_m": model.deck_length,
         "law_info": model.info,  # the law's constants and, for lj and quartic, the strength it implies
         "series_length_powers": series_length_powers(model),
         "bodies": [
-            {"name": b.name, "first_id": int(np.flatnonzero(model.body == i)[0]) + 1,
+            {"name": b, "first_id": int(np.flatnonzero(model.body == i)[0]) + 1,
              "last_id": int(np.flatnonzero(model.body == i)[-1]) + 1}
-            for i, b in enumerate(model.case.bodies)
+            for i, b in enumerate(model.bodies)
         ],
         "probes": probes,
         "loads": loads,

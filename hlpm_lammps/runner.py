@@ -4,7 +4,7 @@ from pathlib import Path
 
 from . import _mpi
 from .analysis.run import analyse
-from .case import CaseError
+from .errors import CaseError
 from .engines import get_engine
 from .model import build_model
 from .rundir import atomic_write_json, prepare
@@ -51,6 +51,6 @@ def write_deck(case, outdir):
     model = build_model(case)
     outdir = Path(outdir)
     prepare(outdir, model)
-    write_data(model, outdir / "data.lmp", model.deck_length)
+    write_data(model, outdir / "data.lmp", model.units)
     _write(model, outdir)
     return model

@@ -8,9 +8,10 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 
-def numerical_omega_max(model):
+def numerical_omega_max(structure):
+    """omega_max (rad/s) of a model.Structure (or a Model) from its assembled stiffness."""
     from .statics import hessian
 
-    K, _ = hessian(model)
+    K, _ = hessian(structure)
     lam = spla.eigsh(K, k=1, which="LA", return_eigenvectors=False, tol=1e-10)[0]
-    return float(np.sqrt(lam / model.mass))
+    return float(np.sqrt(lam / structure.mass))

@@ -19,7 +19,7 @@ from .loads import face_cell_area, select
 
 def stiffness_matrix(model):
     """Sparse (d n, d n) stiffness of the intact bonds at the reference positions (N/m); bonds only."""
-    d = model.dimension if model.case.lattice.kind != "chain" else 1
+    d = model.dimension if model.kind != "chain" else 1
     x = model.positions[:, :d]
     i, j = model.bonds[:, 0], model.bonds[:, 1]
     k = np.array([bt.k for bt in model.bond_types])[model.bond_type]
@@ -51,13 +51,13 @@ def _pairs(model):
 def hessian(model):
     """Sparse (d n, d n) stiffness K = -dF/dx at the reference positions, all interactions (N/m)."""
     field = ForceField(model)
-    d = model.dimension if model.case.lattice.kind != "chain" else 1
+    d = model.dimension if model.kind != "chain" else 1
     n = model.n_particles
     x0 = model.positions
-    r0 = model.case.lattice.r0
+    r0 = model.r0
     pairs = _pairs(model)
     reach = np.max(np.linalg.norm(x0[pairs[:, 0]] - x0[pairs[:, 1]], axis=1))
-    spacing = r0 * (np.sqrt(3) / 2 if model.case.lattice.kind == "triangular" else 1.0)
+    spacing = r0 * (np.sqrt(3) / 2 if model.kind == "triangular" else 1.0)
     M = int(np.ceil(2 * reach / spacing + 1e-9)) + 1
     cell = np.floor((x0 - x0.min(axis=0)) / spacing + 1e-6).astype(np.int64) % M
     colour = cell[:, 0] + M * cell[:, 1] + M * M * cell[:, 2]
@@ -88,7 +88,7 @@ def tension_test(model, stress=1.0e6, region=(0.25, 0.75)):
     """
     K, d = hessian(model)
     x = model.positions
-    r0 = model.case.lattice.r0
+    r0 = model.r0
     n = model.n_particles
     left = select(x, "left", r0, "tension.left")
     right = select(x, "right", r0, "tension.right")

@@ -26,7 +26,7 @@ def impactor_vector(series, q, info):
 
 def down(info):
     """The impact axis of a run (model.json's impactor): gravity, or the launch velocity."""
-    from ..model import impact_axis
+    from ..rigid import impact_axis
 
     d = _dim(info)
     return impact_axis(info["impactor"]["gravity_m_s2"][:d], info["impactor"]["velocity_m_s"][:d])

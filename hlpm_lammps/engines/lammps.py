@@ -16,7 +16,10 @@ import numpy as np
 
 from .base import Result
 from .. import _mpi
-from ..io.deck import TABLE_FILE, render, series_length_powers, split_run, tabulated, write_tables
+from ..io.columns import series_length_powers
+from ..io.deck import render, split_run, tabulated, write_tables
+from ..laws import TABLE_FILE
+from ..units import deck_number
 from ..io.dump import outputs_to_si
 from ..io.lammps_data import write_data
 
@@ -63,7 +66,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
     try:
         if rank == 0 and write_inputs:
             outdir.mkdir(parents=True, exist_ok=True)
-            write_data(model, outdir / "data.lmp", model.deck_length)
+            write_data(model, outdir / "data.lmp", model.units)
             text = write_deck(model, outdir)
         else:
             text = render(model)
@@ -74,37 +77,36 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
             lmp.commands_string(setup)
             crush = model.driver_checks
             if crush:  # stop after every check step: compression and angle checks run here, between runs
-                every = model.case.interaction.break_every
+                every = model.break_every
                 targets = np.arange(every, n_total + 1, every)
                 if targets.size == 0 or targets[-1] != n_total:
                     targets = np.append(targets, n_total)
             else:
                 targets = np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
-            bar = tqdm(total=n_total, desc=f"lammps {model.case.name}", unit="step", disable=not progress or rank != 0)
+            bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0)
             t0 = time.perf_counter()
             pre, n_crushed, e_driver = "yes", 0, 0.0
             for target in targets:
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
                 pre = "no"
                 # the checks follow every check step but the last (whose outputs are final)
-                if crush and target % model.case.interaction.break_every == 0 and target != n_total:
-                    x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3)
+                if crush and target % model.break_every == 0 and target != n_total:
+                    x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3), "length")
                     k, e1 = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0)
                     c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
                     if k or c:
                         n_crushed += k
                         e_driver += e1 + e2
                         lmp.command(f"variable ncomp equal {n_crushed}")
-                        lmp.command(f"variable edriver equal {e_driver!r}")
+                        lmp.command(f"variable edriver equal {deck_number(e_driver, 'energy', model.units)}")
                         pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 if target - bar.n >= max(1, n_total // 100) or target == n_total:
                     bar.update(int(target) - bar.n)
             wall = time.perf_counter() - t0
             bar.close()
             n = lmp.get_natoms()
-            s = model.deck_length
-            x = np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3) / s
-            v = np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3) / s
+            x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3), "length")
+            v = model.units.to_si(np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3), "velocity")
             tb = _bonds(lmp)
             tb = tb[tb[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
             bonds = np.sort(tb[:, 1:] - 1, axis=1)
@@ -112,7 +114,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
             n_angles = int(lmp.extract_global("nangles"))
             angles = _angles(lmp)[:, 1:] - 1 if n_angles else np.zeros((0, 3), np.int64)
             lmp.command("undump traj")
-            if model.case.interaction.breaking:
+            if model.breaking:
                 lmp.command("undump bonds")
             lmp.command("unfix series")
             lmp.command("log none")
@@ -205,7 +207,7 @@ def _set_up(model, outdir):
     """A LAMMPS instance with the model's deck set up (data.lmp and in.lmp written to outdir)."""
     outdir = Path(outdir).resolve()
     outdir.mkdir(parents=True, exist_ok=True)
-    write_data(model, outdir / "data.lmp", model.deck_length)
+    write_data(model, outdir / "data.lmp", model.units)
     setup, _ = split_run(write_deck(model, outdir))
     lmp = new_lammps()
     try:
@@ -221,7 +223,7 @@ def initial_forces(model, workdir):
     with _set_up(model, workdir) as lmp:
         lmp.command("run 0 post no")
         n = lmp.get_natoms()
-        return np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3) / model.deck_length
+        return model.units.to_si(np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3), "force")
 
 
 def bond_local(model, outdir):
@@ -238,8 +240,8 @@ def bond_local(model, outdir):
         ids = np.array(lmp.numpy.extract_compute("bla", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY), float).astype(np.int64)
     ids = np.sort(ids, axis=1)
     order = np.lexsort((ids[:, 1], ids[:, 0]))
-    s = model.deck_length
-    return ids[order], vals[order, 0] / s, vals[order, 1] / s, vals[order, 2] / s**2
+    u = model.units
+    return ids[order], u.to_si(vals[order, 0], "length"), u.to_si(vals[order, 1], "force"), u.to_si(vals[order, 2], "energy")
 
 
 def info():

@@ -6,6 +6,10 @@ OVITO read it.  Coordinates are written with 17 significant digits so they read 
 
 import numpy as np
 
+from ..units import DeckUnits
+
+SI = DeckUnits()
+
 
 def _rows(fmt, arr):
     """Format the rows of a float array with one %-format string (in C, no per-row Python)."""
@@ -14,20 +18,20 @@ def _rows(fmt, arr):
     return (fmt * len(arr)) % tuple(np.asarray(arr, float).ravel().tolist())
 
 
-def write_data(model, path, length=1.0):
-    """length: data-file length units per metre (the deck's, model.deck_length; 1 = SI)."""
+def write_data(model, path, units=SI):
+    """units: the deck's (model.units) for a LAMMPS run; SI by default (the reference engine's topology file)."""
     n, m = model.n_particles, model.n_bonds
     rigid = model.rigid
-    allpos = model.all_positions * length
+    allpos = units.to_deck(model.all_positions, "length")
     lo = allpos.min(axis=0)
     hi = allpos.max(axis=0)
-    r0 = model.case.lattice.r0 * length
+    r0 = units.to_deck(model.r0, "length")
     pad = np.array([r0, r0, r0])
     if model.dimension == 2:
         lo[2], hi[2], pad[2] = -0.5 * r0, 0.5 * r0, 0.0
     lo, hi = lo - pad, hi + pad
     head = [
-        f"hlpm_lammps data file: case {model.case.name} (units si" + (f", lengths in {1 / length:g} m)" if length != 1 else ")"),
+        f"hlpm_lammps data file: case {model.name} (units si" + ("" if units.si else f", lengths in {1 / units.length:g} m") + ")",
         "",
         f"{n + len(rigid)} atoms",
         f"{m} bonds",

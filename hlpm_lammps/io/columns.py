@@ -1,0 +1,109 @@
+"""The series.dat layout in one place: named columns that carry their units.
+
+Both engines write these columns in this order (LAMMPS through ``fix ave/time``, the reference
+engine by name through :class:`SeriesRow`); the analysis reads them by name.  ``dim`` is the
+column's dimension for :class:`hlpm_lammps.units.DeckUnits` (how a rescaled deck's value becomes
+SI), ``unit`` its SI unit.  docs/outputs.md lists them.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..units import deck_number
+
+UNITS = {"time": "s", "energy": "J", "count": "1", "length": "m", "velocity": "m/s", "force": "N"}
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str  # the series.dat header name (LAMMPS' own: c_, f_, v_ prefixes)
+    dim: str  # time, energy, count, length, velocity, force
+    meaning: str
+    command: str | None = None  # the deck's variable command defining it (None: a compute or fix)
+
+    @property
+    def unit(self):
+        return UNITS[self.dim]
+
+
+def _variable(name, expr):
+    return f"variable        {name} equal {expr}"
+
+
+def probe_columns(model):
+    """Displacement and velocity of each probe particle."""
+    axes = "xyz"[: 3 if model.dimension == 3 else 2]
+    out = []
+    for p, probe in enumerate(model.probes):
+        pid = probe.index + 1
+        for a, ax in enumerate(axes):
+            pos = deck_number(probe.position[a], "length", model.units)
+            out.append(Column(f"v_pr{p}u{ax}", "length", f"probe {probe.name} displacement {ax}",
+                              _variable(f"pr{p}u{ax}", f"{ax}[{pid}]-({pos})")))
+        for ax in axes:
+            out.append(Column(f"v_pr{p}v{ax}", "velocity", f"probe {probe.name} velocity {ax}",
+                              _variable(f"pr{p}v{ax}", f"v{ax}[{pid}]")))
+    return out
+
+
+def load_columns(model):
+    """Traction fix energies (-sum x.F) and constraint reaction sums of the loads."""
+    cols = []
+    for i, load in enumerate(model.loads):
+        if load.kind == "traction":
+            cols.append(Column(f"f_load{i}", "energy", f"load {load.name}: fix addforce energy -sum x.F"))
+        elif load.kind == "velocity" and np.any(load.velocity != 0):
+            cols += [Column(f"f_load{i}[{a + 1}]", "force", f"load {load.name}: internal force on the group, {ax}")
+                     for a, ax in enumerate("xyz")]
+    return cols
+
+
+def impactor_columns(model):
+    """The impactor's displacement, velocity and total force, and its gravity fix's energy."""
+    if model.impactor is None:
+        return []
+    pid = model.n_particles + 1
+    imp = model.impactor
+    out = []
+    for a, ax in enumerate("xyz"[: model.dimension]):
+        pos = deck_number(imp.position[a], "length", model.units)
+        out.append(Column(f"v_impu{ax}", "length", f"impactor displacement {ax}", _variable(f"impu{ax}", f"{ax}[{pid}]-({pos})")))
+        out.append(Column(f"v_impv{ax}", "velocity", f"impactor velocity {ax}", _variable(f"impv{ax}", f"v{ax}[{pid}]")))
+        out.append(Column(f"v_impf{ax}", "force", f"total force on the impactor {ax}", _variable(f"impf{ax}", f"f{ax}[{pid}]")))
+    out.append(Column("f_impg", "energy", "gravity on the impactor: fix addforce energy -x.M g"))
+    return out
+
+
+def broken_column(model):
+    """The column counting broken bonds: fix bond/break's total, their sum over bond types, or a
+    zero when breaking is off."""
+    if not model.breaking:
+        name = "v_nobreak"
+    else:
+        single = len(model.bond_types) == 1 and not model.compressive_failure and not model.quartic
+        name = "f_brk[2]" if single else "v_nbroken"
+    return Column(name, "count", "bonds broken so far")
+
+
+def series_columns(model):
+    """Every column of series.dat after TimeStep, in order; v_ncomp counts the bonds broken in
+    compression, v_edriver the energy the compression and angle checks removed (both set by the
+    LAMMPS driver, engines/lammps.py)."""
+    return ([Column("v_t", "time", "time"), Column("c_ekin", "energy", "kinetic energy"),
+             Column("c_epot", "energy", "potential energy"), broken_column(model)]
+            + load_columns(model) + probe_columns(model) + impactor_columns(model)
+            + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
+            + ([Column("v_edriver", "energy", "energy removed by the driver's checks")] if model.driver_checks else []))
+
+
+RELEASED = Column("released", "energy", "energy the broken bonds and their angles held (reference engine, exact)")
+
+
+def series_names(model):
+    return [c.name for c in series_columns(model)]
+
+
+def series_length_powers(model):
+    """Power of the deck's length unit in each series column (for outputs_to_si)."""
+    return {c.name: model.units.power(c.dim) for c in series_columns(model)}

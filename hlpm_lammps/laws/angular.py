@@ -1,0 +1,80 @@
+"""Laws with three-body terms on the triangular lattice's 60-degree angles: alpha_beta (angular
+springs) and alpha_cross (stretch-stretch coupling)."""
+
+import math
+from dataclasses import dataclass
+
+from .. import potentials
+from ..units import deck_number
+from .base import AngleType, Law
+
+SQRT3 = math.sqrt(3.0)
+ALPHA_BETA_CLOSED_FORM_NU = -0.2  # below this nu the alpha-beta limit is found numerically (eigsh)
+
+
+@dataclass(frozen=True)
+class _Angular(Law):
+    def angle_lines(self, n_types, units):
+        """``angle_style`` and one ``angle_coeff`` per angle type (sector types share coefficients)."""
+        at = self.angle_type
+        lines = [f"angle_style     {at.style}"]
+        for t in range(n_types):
+            if at.style == "cross":
+                r0 = deck_number(at.r0, "length", units)
+                lines.append(f"angle_coeff     {t + 1} {deck_number(at.kss, 'stiffness', units)} 0.0 0.0 {r0} {r0} "
+                             f"{deck_number(at.theta0_deg, '1', units)}")
+            else:
+                lines.append(f"angle_coeff     {t + 1} {deck_number(at.beta / 2.0, 'energy', units)} "
+                             f"{deck_number(at.theta0_deg, '1', units)}")
+        return lines
+
+
+@dataclass(frozen=True)
+class AlphaBeta(_Angular):
+    """Axial k and angular beta (docs/physics.md#alpha-beta); nu in (-1, 1/3] (plane stress)."""
+
+    name = "alpha_beta"
+    nu: float = 0.0
+
+    @classmethod
+    def from_case(cls, material, lattice, interaction, eps):
+        k, beta = potentials.alpha_beta_constants(material, lattice)
+        return cls(lattice.kind, lattice.r0, (1.0,), (k,),
+                   cls.make_bond_types((k,), (1.0,), lattice.r0, eps, interaction.eps_compression),
+                   AngleType(beta, 60.0), {"beta_J_per_rad2": beta}, nu=material.nu)
+
+    def omega_max(self, mass, structure=None):
+        if self.nu >= ALPHA_BETA_CLOSED_FORM_NU:
+            return math.sqrt((6.0 * self.ks[0] + 12.0 * self.angle_type.beta / self.r0**2) / mass)
+        from ..stability import numerical_omega_max
+
+        return numerical_omega_max(structure)
+
+    def wave_speed(self, mass):
+        # long-wave c_L from the continuum constants: K_2D + mu_2D = sqrt(3)/2 k + sqrt(3)/4 (k + 6 beta / r0^2)
+        k, beta, r0 = self.ks[0], self.angle_type.beta, self.r0
+        rho2 = mass / (SQRT3 / 2 * r0**2)  # kg/m^2 of the triangular lattice
+        return math.sqrt((SQRT3 / 2 * k + SQRT3 / 4 * (k + 6 * beta / r0**2)) / rho2)
+
+
+@dataclass(frozen=True)
+class AlphaCross(_Angular):
+    """Axial k and stretch-stretch K_ss (docs/physics.md#alpha-cross); nu above 1/3 (plane stress)."""
+
+    name = "alpha_cross"
+
+    @classmethod
+    def from_case(cls, material, lattice, interaction, eps):
+        k, kss = potentials.alpha_cross_constants(material, lattice)
+        return cls(lattice.kind, lattice.r0, (1.0,), (k,),
+                   cls.make_bond_types((k,), (1.0,), lattice.r0, eps, interaction.eps_compression),
+                   AngleType(0.0, 60.0, "cross", kss, lattice.r0), {"kss_N_per_m": kss})
+
+    def omega_max(self, mass, structure=None):
+        # stiffness = B^T (k I + K_ss A) B <= (k + 4 K_ss) B^T B (|eig A| <= 4): a bound on the alpha one
+        return math.sqrt(6.0 * (self.ks[0] + 4.0 * self.angle_type.kss) / mass)
+
+    def wave_speed(self, mass):
+        # lambda_2D + 2 mu_2D = (sqrt(3)/4)(3 k + 6 K_ss)
+        rho2 = mass / (SQRT3 / 2 * self.r0**2)
+        return math.sqrt(SQRT3 / 4 * (3 * self.ks[0] + 6 * self.angle_type.kss) / rho2)
