@@ -1,4 +1,4 @@
-"""Command line: ``hlpm run | deck | verify | calibrate | report | analyse | info`` (see DESIGN.md)."""
+"""Command line: ``hlpm run | deck | verify | calibrate | report | analyse | export | info`` (see DESIGN.md)."""
 
 import argparse
 import json
@@ -104,6 +104,14 @@ def cmd_analyse(args):
     return 0
 
 
+def cmd_export(args):
+    from .export import write_extxyz
+
+    n = write_extxyz(args.run, args.out)
+    print(f"wrote {args.out} ({n} frames, {args.format}, SI units)", file=sys.stderr)
+    return 0
+
+
 def cmd_info(args):
     import importlib.metadata as md
 
@@ -165,6 +173,12 @@ def parser():
     a.add_argument("dir")
     a.add_argument("--engine", default=None, help="engine label for the summary (default from engine.json, else lammps)")
     a.set_defaults(func=cmd_analyse)
+
+    e = sub.add_parser("export", help="a run directory's frames as extended XYZ (ASE, OVITO), SI units")
+    e.add_argument("run", help="run directory")
+    e.add_argument("--format", choices=("extxyz",), default="extxyz")
+    e.add_argument("--out", required=True, help="output file, e.g. run.extxyz")
+    e.set_defaults(func=cmd_export)
 
     i = sub.add_parser("info", help="versions, LAMMPS packages, MPI support")
     i.set_defaults(func=cmd_info)
