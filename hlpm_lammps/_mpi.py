@@ -3,7 +3,8 @@
 The ``lammps`` wheel links ``libmpi.so.12`` from the ``mpich`` wheel, but liblammps' RPATH does
 not reach ``<venv>/lib``, so ``from lammps import lammps; lammps()`` fails in a fresh virtual
 environment.  Preloading the library with ``RTLD_GLOBAL`` before LAMMPS loads fixes that with no
-environment variable set by hand.
+environment variable set by hand.  The rank barrier goes through mpi4py (checked to run on the same
+MPICH as LAMMPS' MPI_COMM_WORLD under the wheel's ``mpiexec -n 2``).
 """
 
 import ctypes
@@ -28,8 +29,15 @@ def preload_libmpi():
 
 
 def lammps_class():
-    """Return the ``lammps.lammps`` class, after making its MPI library loadable."""
+    """Return the ``lammps.lammps`` class, after making its MPI library loadable.
+
+    With mpi4py installed, ``lammps()`` imports ``mpi4py.MPI``, which initialises MPI (instead of
+    liblammps' own MPI_Init); ask for MPI_THREAD_FUNNELED, not mpi4py's default MULTIPLE: only the
+    main thread calls MPI (OpenMP threads only compute)."""
     preload_libmpi()
+    import mpi4py
+
+    mpi4py.rc.thread_level = "funneled"  # no effect if mpi4py.MPI was imported already
     from lammps import lammps
 
     return lammps
@@ -56,20 +64,18 @@ def bin_dir():
     return Path(sys.executable).parent
 
 
-_MPICH_COMM_WORLD = 0x44000000  # MPICH's handle of MPI_COMM_WORLD (the mpich wheel)
-
-
 def barrier():
-    """MPI_Barrier on MPI_COMM_WORLD through the loaded MPICH library (no-op when serial).
+    """MPI_Barrier on MPI_COMM_WORLD through mpi4py (no-op when serial).
 
     Under mpiexec a rank that exits early takes the others down with it, so the ranks wait for
-    rank 0 to finish writing the run directory before any of them exits.
+    rank 0 to finish writing the run directory before any of them exits.  mpi4py finds the
+    mpich wheel's libmpi, the one LAMMPS runs on (``lammps`` itself imports ``mpi4py.MPI`` when it
+    opens an instance, so MPI is initialised by then).
     """
     if env_size() <= 1:
         return
     preload_libmpi()
-    lib = ctypes.CDLL(None)
-    flag = ctypes.c_int(0)
-    lib.MPI_Initialized(ctypes.byref(flag))
-    if flag.value:
-        lib.MPI_Barrier(ctypes.c_int(_MPICH_COMM_WORLD))
+    from mpi4py import MPI
+
+    if MPI.Is_initialized() and not MPI.Is_finalized():
+        MPI.COMM_WORLD.Barrier()
