@@ -104,7 +104,8 @@ def write_extxyz(rundir, path):
 
     Every frame carries a ``Properties=`` line naming the per-particle columns (species, pos,
     velocity_m_s, fracture_density, type, body, rigid, id), which OVITO reads as particle
-    properties (Position, and the rest under their names), and ``ase.io.read(path, index=":")``
+    properties (pos as Position, species as Particle Type, the rest under their own names, so
+    velocity_m_s is not OVITO's Velocity), and ``ase.io.read(path, index=":")``
     reads back with positions in metres.  Numbers are written with 17 significant digits, so
     positions and velocities read back bit for bit."""
     import ase.io
@@ -146,7 +147,8 @@ def universe(rundir):
     Topology: ``resids`` = data.lmp's mol (body + 1; 0 for the rigid impactor and supports),
     ``types`` as strings ("1" lattice, "2".. rigid), masses (kg) and the bonds (and angles) of
     data.lmp, i.e. the intact lattice at step 0 (bonds.dump lists the bonds intact per frame).
-    ``u.trajectory.fracture_density`` is the dump's ``v_fd`` as an (n_frames, n_atoms) array.
+    ``u.trajectory.fracture_density`` is the dump's ``v_fd`` as an (n_frames, n_atoms) array and
+    ``u.trajectory.steps`` the frames' time steps (both on this reader only, not on copies).
     """
     import MDAnalysis as mda
     from MDAnalysis.coordinates.memory import MemoryReader
