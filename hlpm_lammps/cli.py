@@ -1,4 +1,4 @@
-"""Command line: ``hlpm run | deck | verify | calibrate | report | analyse | export | info`` (see DESIGN.md)."""
+"""Command line: ``hlpm run | deck | verify | calibrate | report | analyse | export | info`` (see docs/design.md#command-line)."""
 
 import argparse
 import json

@@ -1,6 +1,6 @@
 """Stiffness mappings, masses and the stable time step (pure functions, SI units).
 
-Formulas from PHYSICS.md (re-derived from affine strain energy):
+Formulas and derivations in docs/physics.md#interaction-laws (affine strain energy); masses docs/physics.md#particle-mass:
 
 - chain: k = E A / r0, m = rho A r0.
 - triangular alpha, plane stress: k = sqrt(3) E h / 2, nu = 1/3; plane strain: k = 8 E h / (5 sqrt(3)),
@@ -177,7 +177,7 @@ def quartic_energy_force(coeffs, r):
 def lj_strength(E, p, q):
     """Strength implied by the LJ-type law: inflection strain r_d/r0 - 1 and sigma_TS (Pa).
 
-    r_d = r0 (q/p)^(1/(q-p)); sigma_TS / E = (1/q) (p/q)^(p/(q-p)) (PHYSICS.md, Ashby-Jones).
+    r_d = r0 (q/p)^(1/(q-p)); sigma_TS / E = (1/q) (p/q)^(p/(q-p)) (docs/physics.md#lennard-jones-law, Ashby-Jones).
     """
     return {
         "lj_inflection_strain": (q / p) ** (1.0 / (q - p)) - 1.0,
@@ -200,7 +200,7 @@ def particle_mass(material, lattice):
 def lattice_omega_max(kind, k, m):
     """Highest angular frequency (rad/s) of the infinite alpha lattice.
 
-    chain: 2 sqrt(k/m).  triangular: sqrt(6 k/m) (PHYSICS.md).  cubic_fd with equal k on
+    chain: 2 sqrt(k/m).  triangular: sqrt(6 k/m) (docs/physics.md#stability-limit).  cubic_fd with equal k on
     nearest and face-diagonal bonds: the mode q = (pi/r0, 0, 0) polarised along x gives
     omega^2 = (4 + 4 + 4) k/m = 12 k/m, the maximum over the zone (tests scan it).
     """

@@ -1,6 +1,6 @@
 """Run directories: preparing one, atomic writes, and the files every engine leaves.
 
-Layout (DESIGN.md): case.toml (resolved), model.json (derived quantities the analysis needs),
+Layout (docs/design.md#run-directory; files and columns in docs/outputs.md): case.toml (resolved), model.json (derived quantities the analysis needs),
 data.lmp, in.lmp (LAMMPS engine), series.dat, dump.lammpstrj, log.lammps, results.h5,
 summary.json.  summary.json is written last and atomically: a run that stops early never leaves
 one that looks complete.

@@ -1,4 +1,4 @@
-"""Impact metrics from the impactor's series (paper Section 3.2, DESIGN.md metrics).
+"""Impact metrics from the impactor's series (paper Section 3.2; docs/cases.md#impact-cases, docs/design.md#metrics).
 
 RF(t), the reaction force, is the contact force on the impactor along -g (positive when the
 specimen pushes back): total force on the impactor minus its weight.  Time and deflection are
@@ -68,7 +68,7 @@ def impact_metrics(series, info):
     }
 
 
-# the paper's experiment (CASES.md 5-7): time of peak (s), deflection at peak (m), energy (J), peak (N)
+# the paper's experiment (docs/cases.md#impact-cases): time of peak (s), deflection at peak (m), energy (J), peak (N)
 EXPERIMENT = {
     "nylon66_indentation": {"time_of_peak_s": 1.70e-3, "deflection_at_peak_m": 3.03e-3, "impact_energy_J": 1.2,
                             "paper_hlpm": "1.66 ms, 3.0 mm, 1.2 J"},

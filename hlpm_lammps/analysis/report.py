@@ -1,5 +1,5 @@
 """``hlpm report DIR ...``: report.md + PNGs, each run's metrics beside the paper's claims and the
-physics checks of CASES.md, pass/fail marked as measured (a failed check stays failed).
+physics checks of docs/cases.md, pass/fail marked as measured (a failed check stays failed).
 
 Reads only run directories (summary.json, case.toml, model.json, dump, images).
 """
@@ -134,7 +134,7 @@ def report(dirs, out_dir=None):
     out_dir = Path(out_dir) if out_dir else dirs[0].parent
     out_dir.mkdir(parents=True, exist_ok=True)
     lines = ["# hlpm_lammps report", "",
-             "Each run's figures beside the paper's claims and the physics checks of CASES.md. "
+             "Each run's figures beside the paper's claims and the physics checks of docs/cases.md. "
              "PASS/FAIL is what was measured.", ""]
     images = []
     for d in dirs:
@@ -165,7 +165,7 @@ def report(dirs, out_dir=None):
         poisson.sort()
         out = out_dir / "poisson_fracture.png"
         composite([p for _, p in poisson], out, [n for n, _ in poisson])
-        lines += ["## Poisson's ratio and fracture (paper Fig. 4)", "", f"![side by side]({out.name})", ""]
+        lines += ["## Poisson's ratio and fracture (paper Fig. 4, docs/cases.md#fracture-and-poisson-ratio)", "", f"![side by side]({out.name})", ""]
     path = out_dir / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -3,7 +3,7 @@
 Arrival of a step front at a probe is the time its particle velocity (component along the
 loaded axis) first reaches half its plateau, by linear interpolation between output samples:
 the front's midpoint.  A lattice is dispersive, so a step front carries a fast, small precursor;
-timing a low displacement threshold would measure the precursor, not the front (PHYSICS.md).
+timing a low displacement threshold would measure the precursor, not the front (docs/physics.md#timing-a-wave-front).
 
 The plateau is the median velocity, within the window before any reflection can reach the
 probe, of the samples above half the window's peak (robust to the ringing behind the front).
