@@ -2,6 +2,10 @@
 
 ``series.dat`` is the file ``fix ave/time`` writes: two ``#`` header lines, the second naming the
 columns, then one row per output step.  The reference engine writes the same format.
+
+Hand-written readers on purpose: MDAnalysis' LAMMPSDUMP reader shifts each frame by its box
+corner and stores float32, ASE's converts to Angstrom; the analysis needs the file's float64 values
+as written (hlpm_lammps.export opens runs in those libraries).
 """
 
 import numpy as np
@@ -80,13 +84,20 @@ def write_dump_frame(fh, step, box, columns, bounds="ss ss pp"):
 SI_MARKER = "outputs_si"
 
 
+DUMP_DIMS = {"x": "length", "y": "length", "z": "length", "vx": "velocity", "vy": "velocity", "vz": "velocity"}
+
+
 def outputs_to_si(rundir, length, powers):
     """Rewrite series.dat and dump.lammpstrj of a deck in rescaled lengths (length units per m)
-    into SI, once (a marker file records it).  powers: series column -> power of the length unit."""
+    into SI, once (a marker file records it).  powers: series column -> power of the length unit
+    (model.json series_length_powers, from io/columns.py)."""
     from pathlib import Path
 
+    from ..units import DeckUnits
+
     rundir = Path(rundir)
-    if length == 1.0 or (rundir / SI_MARKER).exists():
+    units = DeckUnits(length)
+    if units.si or (rundir / SI_MARKER).exists():
         return
     s = read_series(rundir / "series.dat")
     names = list(s)
@@ -97,7 +108,7 @@ def outputs_to_si(rundir, length, powers):
         frames = list(iter_dump(dump))
         with open(dump, "w") as fh:
             for step, box, cols in frames:
-                for c in ("x", "y", "z", "vx", "vy", "vz"):
-                    cols[c] = cols[c] / length
-                write_dump_frame(fh, step, box / length, cols)
+                for c, dim in DUMP_DIMS.items():
+                    cols[c] = units.to_si(cols[c], dim)
+                write_dump_frame(fh, step, units.to_si(box, "length"), cols)
     (rundir / SI_MARKER).write_text(f"series.dat and dump.lammpstrj converted to SI from lengths in {1 / length:g} m\n")
