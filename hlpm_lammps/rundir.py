@@ -8,6 +8,7 @@ one that looks complete.
 
 import json
 import os
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +29,21 @@ def atomic_write_json(path, obj):
 
 
 def check_outdir(outdir, case):
-    """Refuse an output directory that holds another case (or files that are no run)."""
+    """Refuse an output directory that holds another case (or files that are no run).
+
+    The resolved cases are compared as parsed TOML, not as text: a case.toml another version
+    wrote (its own layout) still matches the same case."""
     outdir = Path(outdir)
     text = dumps_toml(case.to_dict())
     if outdir.exists() and any(outdir.iterdir()):
         old = outdir / "case.toml"
         if not old.exists():
             raise CaseError(f"--out {outdir}: the folder is not empty and holds no run (no case.toml); choose another")
-        if old.read_text() != text:
+        try:
+            same = tomllib.loads(old.read_text()) == tomllib.loads(text)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+            same = False
+        if not same:
             raise CaseError(
                 f"--out {outdir}: the folder holds a run of a different case or settings; choose another --out or remove it"
             )

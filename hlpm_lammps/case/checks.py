@@ -1,0 +1,92 @@
+"""Checks of a whole case that need more than one table: what the engines cannot run, found at load time.
+
+Each takes a field-validated :class:`~hlpm_lammps.case.Case` and rejects it with the one-line
+message the model builder used to give (they ran in :func:`hlpm_lammps.model.build_model`).
+"""
+
+import numpy as np
+
+from .. import potentials
+from .fields import fail
+
+
+def impact_axis(gravity, velocity):
+    """Unit vector along which the impactor travels: gravity, or its launch velocity without it."""
+    g = np.asarray(gravity, float)
+    axis = g if np.linalg.norm(g) > 0 else np.asarray(velocity, float)
+    return axis / np.linalg.norm(axis)
+
+
+def quartic_restrictions(case):
+    """``bond_style quartic``'s LAMMPS restrictions.
+
+    It adds an LJ core with sigma = epsilon = 1 *in the deck's units* below r = 2^(1/6): in SI
+    every millimetre bond would sit deep inside it, so quartic decks measure lengths in
+    micrometres (the core then acts below 1.1e-6 m, never in a lattice of r0 >= 1e-5 m).  It
+    refuses angles and needs special_bonds 1 1 1 (bonded pairs keep their pair term, which the
+    bond subtracts); it breaks a bond itself, at every force evaluation, once r > Rc."""
+    inter = case.interaction
+    if inter.law != "quartic":
+        return
+    if case.material.material().failure_strain is None:
+        fail("interaction.law = 'quartic': its polynomial ends at Rc = r0 (1 + eps_max): "
+             "set material.sigma_ts or eps_max")
+    if inter.break_every != 1:
+        fail("interaction.law = 'quartic': bond_style quartic breaks bonds at every step; "
+             "interaction.break_every must be 1")
+    if inter.eps_compression is not None:
+        fail("interaction.law = 'quartic': no compression threshold (not implemented with quartic bonds)")
+    if case.lattice.r0 < 1e-5:
+        fail(f"lattice.r0 = {case.lattice.r0:g} m: quartic decks in micrometres need r0 >= 1e-5 m "
+             "to keep bond_style quartic's LJ core (sigma = 1 length unit) inert")
+    if case.impactor is not None or case.supports:
+        fail("interaction.law = 'quartic': impactors and supports are not implemented with quartic bonds")
+
+
+def two_layer_nu(case):
+    """The two-layer axial model carries one Poisson's ratio only (central springs: Cauchy relation)."""
+    spec, nu = case.lattice, case.material.nu
+    if case.interaction.law != "two_layer" or spec.kind != "triangular":
+        return
+    nu_model = potentials.model_poisson(spec.kind, spec.plane)
+    if abs(nu - nu_model) > 1e-3:
+        fail(f"material.nu = {nu:g}: the two-layer axial model in plane {spec.plane} has "
+             f"nu = {nu_model:.4g} only (central springs obey the Cauchy relation)")
+
+
+def breaking_strain(case):
+    """Breaking bonds need a failure strain."""
+    if case.interaction.breaking and case.material.material().failure_strain is None:
+        fail("material: breaking needs sigma_ts or eps_max (or set interaction.breaking = false)")
+
+
+def force_table_reach(case):
+    """A breaking tabulated bond's table reaches its failure strain."""
+    inter = case.interaction
+    eps = case.material.material().failure_strain
+    if inter.law == "table" and inter.breaking and eps is not None and inter.force_table[-1][0] < eps:
+        fail(f"interaction.force_table ends at strain {inter.force_table[-1][0]:g}, below eps_max = {eps:g}")
+
+
+def flat_punch(case):
+    """A flat punch travels along a coordinate axis in a 3D lattice, face first."""
+    imp = case.impactor
+    if imp is None or imp.shape != "flat":
+        return
+    dim = case.lattice.dimension
+    if dim != 3:
+        fail(f"impactor.shape = 'flat' is a 3D punch; lattice.kind = '{case.lattice.kind}' is {dim}D "
+             "(in 2D the nose is a disc, shape = 'round')")
+    axis = impact_axis(imp.gravity, imp.velocity)
+    if np.count_nonzero(np.abs(axis) > 1e-12) != 1:
+        fail(f"impactor.shape = 'flat': the impact axis {axis.round(6).tolist()} (gravity, or the "
+             "velocity without it) must lie along x, y or z")
+    v = np.asarray(imp.velocity, float)
+    speed = float(np.linalg.norm(v))
+    if speed > 0 and abs(abs(v @ axis) - speed) > 1e-9 * speed:
+        fail(f"impactor.shape = 'flat': velocity {list(imp.velocity)} must be along the impact "
+             f"axis {axis.round(6).tolist()} (gravity's direction; the punch face is normal to it)")
+
+
+#: in the order the model builder met them
+CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, flat_punch)

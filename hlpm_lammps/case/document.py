@@ -1,0 +1,78 @@
+"""The whole case file: :class:`Case`, its cross-table checks and the resolved dict."""
+
+from typing import Annotated
+
+from pydantic import BeforeValidator, Field, model_validator
+
+from .checks import CHECKS
+from .fields import Items, Spec, Text, _field, fail, hint
+from .geometry import GeometrySpec
+from .loading import ImpactorSpec, LoadSpec, SupportSpec
+from .protocol import OutputsSpec, ProtocolSpec
+from .specs import InteractionSpec, LatticeSpec, MaterialSpec
+
+
+def _name(v):
+    if not isinstance(v, str) or not v:
+        fail("case.name is required (a non-empty string)")
+    return v
+
+
+class Case(Spec):
+    """A validated case (see DESIGN.md "Case file"); every number SI (m, kg, s, Pa, m/s)."""
+
+    MISSING = {"name": "case.name is required (a non-empty string)",
+               **{key: f"[{key}] table is required" for key in ("material", "lattice", "protocol")},
+               "geometry": "geometry.bodies: at least one body is required"}
+
+    name: Annotated[str, BeforeValidator(_name), _field(..., "case name (the default run directory runs/<name>)")]
+    description: Text("", "free text, copied into reports")
+    material: MaterialSpec = Field(description="the material")
+    lattice: LatticeSpec = Field(description="the lattice")
+    interaction: InteractionSpec = Field(default_factory=InteractionSpec, description="bond law, breaking, contact")
+    geometry: GeometrySpec = Field(description="the bodies")
+    loads: Items(LoadSpec, "boundary conditions, [[loads]]")
+    protocol: ProtocolSpec = Field(description="time step and run length")
+    outputs: OutputsSpec = Field(default_factory=OutputsSpec, description="what the run records")
+    impactor: ImpactorSpec | None = Field(None, description="a rigid impactor")
+    supports: Items(SupportSpec, "rigid supports, [[supports]]")
+
+    @property
+    def bodies(self):
+        return self.geometry.bodies
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if "impact" in self.outputs.metrics and self.impactor is None:
+            fail("outputs.metrics: impact needs an [impactor] table")
+        names = [b.name for b in self.bodies]
+        if len(set(names)) != len(names):
+            fail(f"geometry.bodies: names must be unique, got {names}")
+        if self.outputs.spall_body and self.outputs.spall_body not in names:
+            fail(f"outputs.spall_body = {self.outputs.spall_body!r}: no such body; bodies: {', '.join(names)}")
+        for i, load in enumerate(self.loads):
+            if load.body and load.body not in names:
+                fail(f"loads.{i}.body = {load.body!r}: no such body{hint(load.body, names)}; "
+                     f"bodies: {', '.join(names)}")
+        for check in CHECKS:
+            check(self)
+        return self
+
+    def to_dict(self):
+        """The resolved case: every field with its value (defaults filled), TOML-ready."""
+        out = self.model_dump()
+        for body in out["geometry"]["bodies"]:
+            for key in ("holes", "notches"):
+                if not body[key]:
+                    del body[key]
+        if not out["supports"]:
+            del out["supports"]
+        return _strip_none(out)
+
+
+def _strip_none(obj):
+    if isinstance(obj, dict):
+        return {k: _strip_none(v) for k, v in obj.items() if v is not None and v != ""}
+    if isinstance(obj, (list, tuple)):
+        return [_strip_none(v) for v in obj]
+    return obj

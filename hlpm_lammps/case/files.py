@@ -1,0 +1,53 @@
+"""Case files on disk: reading (with ``--set`` overrides), the resolved TOML, the JSON Schema."""
+
+import tomllib
+from pathlib import Path
+
+import tomli_w
+
+from ..errors import CaseError
+from .document import Case
+from .overrides import apply_override
+
+
+def load_raw(path):
+    path = Path(path)
+    if not path.exists():
+        raise CaseError(f"case file {path} does not exist")
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML: {exc}") from None
+
+
+def load_case(path, overrides=()):
+    """Read, override and validate a case file; returns a :class:`Case`."""
+    raw = load_raw(path)
+    for item in overrides:
+        apply_override(raw, item)
+    return Case.from_dict(raw)
+
+
+def dumps_toml(d):
+    """The resolved case (:meth:`Case.to_dict`) as TOML text."""
+    return tomli_w.dumps(d)
+
+
+def _drop_null_defaults(node):
+    """TOML has no null: an optional key without a value is simply left out."""
+    if isinstance(node, dict):
+        if "default" in node and node["default"] is None:
+            del node["default"]
+        for v in node.values():
+            _drop_null_defaults(v)
+    elif isinstance(node, list):
+        for v in node:
+            _drop_null_defaults(v)
+    return node
+
+
+def json_schema():
+    """The JSON Schema of case files (``hlpm schema``), for editors that validate and complete TOML."""
+    schema = _drop_null_defaults(Case.model_json_schema())
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "hlpm_lammps case file", **schema}

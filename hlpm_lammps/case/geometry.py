@@ -1,0 +1,98 @@
+"""[geometry]: the bodies, their holes and notches."""
+
+from typing import Annotated
+
+from pydantic import BeforeValidator, ConfigDict, WithJsonSchema, model_validator
+
+from .fields import REQUIRED, Choice, Int, Items, Num, Spec, Text, Vector, _field, _is_number, fail, pad3, vector
+from .fields import vector_schema
+
+
+def optional_name(schema):
+    """An array item's name has a default (from its index): not required in the schema."""
+    schema["required"] = [k for k in schema.get("required", []) if k != "name"]
+    if not schema["required"]:
+        del schema["required"]
+
+
+class HoleSpec(Spec):
+    """A circular hole: centre (m, absolute), radius (m)."""
+
+    MISSING = {"center": "{loc}.center is required ([x, y], m)"}
+
+    center: Vector((2, 3), REQUIRED, "hole centre [x, y], m (absolute)", pad=True)
+    radius: Num(description="hole radius, m", positive=True)
+
+
+class RandomHolesSpec(Spec):
+    """Non-overlapping random circular holes, reproducible from ``seed``.
+
+    area_fraction of the body's area, radii uniform in [radius_min, radius_max] (m), kept at
+    least ``margin`` (m) from each other and from the body's edges."""
+
+    area_fraction: Num(description="fraction of the body's area the holes take (dimensionless)", lo=0.0, hi=0.5)
+    radius_min: Num(description="smallest hole radius, m", positive=True)
+    radius_max: Num(description="largest hole radius, m (>= radius_min)", positive=True)
+    seed: Int(0, "random seed of the hole placement")
+    margin: Num(0.0, "least gap between holes and from the body's edges, m", lo=0.0, hi=1e9)
+
+    @model_validator(mode="after")
+    def _radii(self):
+        if self.radius_max < self.radius_min:
+            fail(f"{{loc}}.radius_max = {self.radius_max:g}: must be >= radius_min = {self.radius_min:g}")
+        return self
+
+
+def _size(v):
+    size = vector(v, (1, 2, 3))
+    if any(s < 0 for s in size):
+        fail(f"{{loc}} = {list(size)}: lengths must be >= 0 (m)")
+    return pad3(size)
+
+
+def _notches(v):
+    if not isinstance(v, (list, tuple)):
+        fail("{loc}: must be a list of boxes [xlo, xhi, ylo, yhi] (m)")
+    for j, n in enumerate(v):
+        if not isinstance(n, (list, tuple)) or len(n) != 4 or not all(_is_number(x) for x in n):
+            fail(f"{{loc}}.{j}: must be a box [xlo, xhi, ylo, yhi] (m)")
+    return tuple(tuple(float(x) for x in n) for n in v)
+
+
+class BodySpec(Spec):
+    """[[geometry.bodies]]: a box of lattice sites, less its holes and notches."""
+
+    model_config = ConfigDict(json_schema_extra=optional_name)
+    PATH = "geometry.bodies.{i}"
+    MISSING = {"size": "{loc}.size is required (body extent [Lx, Ly, Lz], m)"}
+
+    name: Text(REQUIRED, "body name, unique (default body<i>, i its index in geometry.bodies)")
+    shape: Choice(("box",), "box", "body shape")
+    size: Annotated[tuple[float, float, float], BeforeValidator(_size), WithJsonSchema(vector_schema((1, 2, 3))),
+                    _field(REQUIRED, "body extent [Lx, Ly, Lz], m (missing components 0)")]
+    origin: Vector((1, 2, 3), (0.0, 0.0, 0.0), "position of the body's lower corner, m", pad=True)
+    holes: Items(HoleSpec, "circular holes cut out of the body")
+    notches: Annotated[tuple[tuple[float, float, float, float], ...], BeforeValidator(_notches),
+                       WithJsonSchema({"type": "array", "items": vector_schema((4,))}),
+                       _field((), "boxes [xlo, xhi, ylo, yhi] (m, absolute) cut out of the body")]
+    random_holes: RandomHolesSpec | None = _field(None, "random circular holes")
+    fill: Choice(("nodes", "cells"), "nodes", "nodes: sites on [0, size]; cells: one lattice cell per site "
+                                               "inside the box")
+
+    @classmethod
+    def default_name(cls, data, i):
+        return f"body{i}"
+
+
+class GeometrySpec(Spec):
+    """[geometry]: the bodies (at least one)."""
+
+    PATH = "geometry"
+
+    bodies: Items(BodySpec, "the bodies, [[geometry.bodies]]")
+
+    @model_validator(mode="after")
+    def _some(self):
+        if not self.bodies:
+            fail("{loc}.bodies: at least one body is required")
+        return self

@@ -1,0 +1,37 @@
+"""``--set KEY=VALUE``: overrides applied to the raw case dict before it is validated."""
+
+import tomllib
+
+from ..errors import CaseError
+
+
+def parse_value(text):
+    """A ``--set`` value: a TOML literal (number, bool, array, quoted string) or a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_override(raw, assignment):
+    """Apply ``KEY=VALUE`` to the raw case dict; KEY is dotted (``material.nu``, ``loads.0.stress``)."""
+    if "=" not in assignment:
+        raise CaseError(f"--set {assignment!r}: expected KEY=VALUE, e.g. material.nu=0.21")
+    key, text = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    node = raw
+    for i, part in enumerate(parts[:-1]):
+        where = ".".join(parts[: i + 1])
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise CaseError(f"--set {key}: '{where}' needs an index below {len(node)}")
+            node = node[int(part)]
+        else:
+            node = node.setdefault(part, {})
+    last = parts[-1]
+    if isinstance(node, list):
+        if not last.isdigit() or int(last) >= len(node):
+            raise CaseError(f"--set {key}: index out of range")
+        node[int(last)] = parse_value(text)
+    else:
+        node[last] = parse_value(text)

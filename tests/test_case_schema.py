@@ -1,0 +1,139 @@
+"""The pydantic case schema: resolved cases as 1985bf0 (the hand-written schema) gave them, the
+TOML round trip, ``hlpm schema`` and the input checks that moved from the model builder to load time."""
+
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from hlpm_lammps.case import Case, CaseError, dumps_toml, load_case
+
+from conftest import case, case_path, hlpm_env
+
+REF = json.loads((Path(__file__).parent / "data" / "resolved_1985bf0.json").read_text())
+CASES = sorted(p.stem for p in (Path(__file__).parents[1] / "cases").glob("*.toml"))
+
+
+def _json(d):
+    """The JSON text of a resolved dict: tuples become lists, 1 and 1.0 stay apart."""
+    return json.dumps(json.loads(json.dumps(d)), sort_keys=True)
+
+
+def test_reference_covers_every_shipped_case():
+    assert sorted(REF["cases"]) == CASES
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_resolved_case_as_1985bf0(name):
+    assert _json(case(name).to_dict()) == _json(REF["cases"][name])
+
+
+@pytest.mark.parametrize("key", sorted(REF["overrides"]))
+def test_overrides_resolve_as_1985bf0(key):
+    entry = REF["overrides"][key]
+    assert _json(case(entry["case"], *entry["set"]).to_dict()) == _json(entry["resolved"])
+
+
+def test_reference_holds_the_named_overrides():
+    sets = {s for e in REF["overrides"].values() for s in e["set"]}
+    assert {"lattice.r0=0.0005", "material.nu=0.25", "loads.0.stress=-40e6", "protocol.dt_safety=0.3"} <= sets
+    assert any(e["case"] == "poisson_fracture_021" and e["set"] == ["material.nu=0.25"] for e in REF["overrides"].values())
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_resolved_case_round_trips_through_toml(name, tmp_path):
+    c = case(name)
+    resolved = c.to_dict()
+    path = tmp_path / "case.toml"
+    path.write_text(tomli_w.dumps(resolved))
+    back = load_case(path)
+    assert _json(back.to_dict()) == _json(resolved)
+    assert back == c
+    assert tomllib.loads(dumps_toml(resolved)) == tomllib.loads(path.read_text())
+
+
+def test_types_and_padding():
+    c = case("wave_2d_dynamic", "lattice.r0=1", "geometry.bodies.0.size=[1, 2]")
+    assert c.lattice.r0 == 1.0 and type(c.lattice.r0) is float
+    assert c.bodies[0].size == (1.0, 2.0, 0.0) and all(type(x) is float for x in c.bodies[0].size)
+    assert c.outputs.probes[0].at is None and c.outputs.probes[0].at_frac == (0.25, 0.5, 0.0)
+    assert type(c.interaction.table_points) is int and c.interaction.force_table == ()
+    assert c.lattice.dimension == 2 and c.material.material().failure_strain == 0.02
+    chain = case("wave_1d_dynamic")
+    assert chain.lattice.area == chain.lattice.r0 ** 2
+    with pytest.raises(Exception):
+        c.material.E = 1.0  # frozen
+
+
+def test_default_names_follow_the_index():
+    c = case("wave_2d_dynamic", "loads=[{kind='fixed', where='right'}, {kind='fixed', where='left', name='w'}]",
+             "outputs.probes=[{at_frac=[0.25, 0.5]}, {name='L2', at_frac=[0.5, 0.5]}]", "outputs.metrics=[]")
+    assert [x.name for x in c.loads] == ["fixed0", "w"]
+    assert [p.name for p in c.outputs.probes] == ["probe0", "L2"]
+
+
+def test_errors_name_the_field_by_path():
+    cases = [
+        (("geometry.bodies.0.size=[0.1, 0.01, 0.0, 1.0]",), r"^geometry\.bodies\.0\.size = \[0\.1, 0\.01, 0\.0, 1\.0\]: must have 1 or 2 or 3 components$"),
+        (("loads.1.stress='x'",), r"^loads\.1\.stress = 'x': must be a number$"),
+        (("interaction.table_points=100",), r"^interaction\.table_points = 100: must be an integer >= 101$"),
+        (("outputs.probes.1.at=[1, 2, 3, 4]",), r"^outputs\.probes\.1\.at = \[1, 2, 3, 4\]: must have 1 or 2 or 3 components$"),
+        (("material.preset='epoxi'",), r"^material\.preset = 'epoxi': unknown \(did you mean 'epoxy'\?\); known: "),
+        (("lattice={kind='triangular', r0=0.001}",), r"^lattice\.thickness is required for a 2D lattice"),
+        (("loads=5",), r"^loads: must be an array of tables$"),
+    ]
+    for overrides, message in cases:
+        with pytest.raises(CaseError, match=message) as err:
+            case("wave_2d_dynamic", *overrides)
+        assert "\n" not in str(err.value)
+
+
+def test_spec_from_dict_paths():
+    from hlpm_lammps.case import BodySpec, LatticeSpec
+
+    with pytest.raises(CaseError, match=r"^geometry\.bodies\.3\.size is required"):
+        BodySpec.from_dict({"name": "b"}, 3)
+    assert BodySpec.from_dict({"size": [1.0]}, 2).name == "body2"
+    with pytest.raises(CaseError, match=r"^lattice\.r0 = 0: must be > 0"):
+        LatticeSpec.from_dict({"kind": "chain", "r0": 0})
+
+
+MOVED = [  # checks the model builder made, now made when the case is read
+    ("wave_2d_dynamic", ("interaction.law='quartic'", "interaction.break_every=2"),
+     r"^interaction\.law = 'quartic': bond_style quartic breaks bonds at every step; interaction\.break_every must be 1$"),
+    ("wave_2d_dynamic", ("interaction.law='quartic'", "lattice.r0=5e-6"), r"^lattice\.r0 = 5e-06 m: quartic decks in micrometres"),
+    ("nylon66_indentation", ("interaction.law='quartic'", "interaction.k2_over_k1=0.0"),
+     r"^interaction\.law = 'quartic': impactors and supports are not implemented with quartic bonds$"),
+    ("wave_2d_dynamic", ("interaction.law='quartic'", "material={E=3e9, nu=0.3333333333333333, rho=1000.0}"),
+     r"^interaction\.law = 'quartic': its polynomial ends at Rc = r0 \(1 \+ eps_max\)"),
+    ("nylon66_indentation", ("material.nu=0.3",),
+     r"^material\.nu = 0\.3: the two-layer axial model in plane stress has nu = 0\.3333 only"),
+    ("wave_2d_dynamic", ("material={E=3e9, nu=0.3333333333333333, rho=1000.0}",),
+     r"^material: breaking needs sigma_ts or eps_max \(or set interaction\.breaking = false\)$"),
+    ("wave_2d_dynamic", ("interaction.law='table'", "interaction.force_table=[[-0.1, -0.1], [0.0, 0.0], [0.01, 0.01]]"),
+     r"^interaction\.force_table ends at strain 0\.01, below eps_max = 0\.02$"),
+    ("vinylester_punch_shear", ("impactor.gravity=[0.0, -9.8, 0.0]",),
+     r"^impactor\.shape = 'flat': velocity \[0\.0, 0\.0, -3\.55\] must be along the impact axis \[0\.0, -1\.0, 0\.0\]"),
+    ("vinylester_punch_shear", ("impactor.gravity=[0.0, 0.0, 0.0]", "impactor.velocity=[0.0, 1.0, -3.55]"),
+     r"^impactor\.shape = 'flat': the impact axis \[0\.0, 0\.271138, -0\.96254\] .* must lie along x, y or z$"),
+    ("vinylester_punch_shear", ("lattice.kind='chain'", "loads=[]", "geometry.bodies.0.size=[0.1]"),
+     r"^impactor\.shape = 'flat' is a 3D punch; lattice\.kind = 'chain' is 2D"),
+]
+
+
+@pytest.mark.parametrize("name,overrides,message", MOVED)
+def test_moved_checks_fail_at_load_time(name, overrides, message):
+    with pytest.raises(CaseError, match=message) as err:
+        case(name, *overrides)  # load_case only: no model is built
+    assert "\n" not in str(err.value)
+
+
+def test_moved_checks_pass_good_cases():
+    case("nylon66_indentation", "material.nu=0.3", "interaction.law='alpha_beta'")  # only two_layer is fixed at 1/3
+    case("wave_2d_dynamic", "material={E=3e9, nu=0.3333333333333333, rho=1000.0}", "interaction.breaking=false")
+    case("wave_2d_dynamic", "interaction.law='table'", "interaction.breaking=false",
+         "interaction.force_table=[[-0.1, -0.1], [0.0, 0.0], [0.01, 0.01]]")
