@@ -123,6 +123,13 @@ def cmd_info(args):
     return 0
 
 
+def cmd_schema(args):
+    from .case import json_schema
+
+    print(json.dumps(json_schema(), indent=2))
+    return 0
+
+
 def parser():
     p = argparse.ArgumentParser(prog="hlpm", description="Hybrid Lattice Particle Modelling on LAMMPS (SI units)")
     p.add_argument("--version", action="version", version=f"hlpm_lammps {__version__}")
@@ -168,6 +175,9 @@ def parser():
 
     i = sub.add_parser("info", help="versions, LAMMPS packages, MPI support")
     i.set_defaults(func=cmd_info)
+
+    sc = sub.add_parser("schema", help="print the JSON Schema of case files (editor validation and completion)")
+    sc.set_defaults(func=cmd_schema)
     return p
 
 

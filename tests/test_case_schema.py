@@ -102,6 +102,37 @@ def test_spec_from_dict_paths():
         LatticeSpec.from_dict({"kind": "chain", "r0": 0})
 
 
+def test_schema_command():
+    p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "schema"], capture_output=True, text=True,
+                       env=hlpm_env())
+    assert p.returncode == 0, p.stderr
+    schema = json.loads(p.stdout)
+    from hlpm_lammps.case import json_schema
+
+    assert schema == json_schema() and set(schema["properties"]) == set(Case.model_fields)
+    assert {"material", "lattice", "interaction", "geometry", "loads", "protocol", "outputs", "impactor", "supports",
+            "name", "description"} <= set(schema["properties"])
+    material = schema["$defs"]["MaterialSpec"]["properties"]
+    assert material["E"]["description"] == "Young's modulus, Pa"
+    assert schema["$defs"]["InteractionSpec"]["properties"]["p"]["default"] == 7.0
+    assert schema["$defs"]["LatticeSpec"]["properties"]["kind"]["enum"] == ["chain", "triangular", "cubic_fd"]
+    assert schema["$defs"]["MaterialSpec"]["additionalProperties"] is False
+    # every field carries a description; TOML has no null, so no null default
+    for name, d in schema["$defs"].items():
+        for key, prop in d["properties"].items():
+            assert prop.get("description"), f"{name}.{key}"
+            assert "default" not in prop or prop["default"] is not None, f"{name}.{key}"
+
+
+def test_schema_validates_shipped_case():
+    jsonschema = pytest.importorskip("jsonschema")  # not a dependency: runs where it happens to be installed
+    from hlpm_lammps.case import json_schema
+
+    for name in CASES:
+        with open(case_path(name), "rb") as fh:
+            jsonschema.validate(tomllib.load(fh), json_schema())
+
+
 MOVED = [  # checks the model builder made, now made when the case is read
     ("wave_2d_dynamic", ("interaction.law='quartic'", "interaction.break_every=2"),
      r"^interaction\.law = 'quartic': bond_style quartic breaks bonds at every step; interaction\.break_every must be 1$"),
