@@ -34,20 +34,24 @@ def dumps_toml(d):
     return tomli_w.dumps(d)
 
 
-def _drop_null_defaults(node):
+def _drop_null(node):
     """TOML has no null: an optional key without a value is simply left out."""
     if isinstance(node, dict):
         if "default" in node and node["default"] is None:
             del node["default"]
+        options = [x for x in node.get("anyOf", []) if x != {"type": "null"}]
+        if "anyOf" in node and len(options) == 1:
+            del node["anyOf"]
+            node.update(options[0])
         for v in node.values():
-            _drop_null_defaults(v)
+            _drop_null(v)
     elif isinstance(node, list):
         for v in node:
-            _drop_null_defaults(v)
+            _drop_null(v)
     return node
 
 
 def json_schema():
     """The JSON Schema of case files (``hlpm schema``), for editors that validate and complete TOML."""
-    schema = _drop_null_defaults(Case.model_json_schema())
+    schema = _drop_null(Case.model_json_schema())
     return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "hlpm_lammps case file", **schema}
