@@ -168,3 +168,19 @@ def test_moved_checks_pass_good_cases():
     case("wave_2d_dynamic", "material={E=3e9, nu=0.3333333333333333, rho=1000.0}", "interaction.breaking=false")
     case("wave_2d_dynamic", "interaction.law='table'", "interaction.breaking=false",
          "interaction.force_table=[[-0.1, -0.1], [0.0, 0.0], [0.01, 0.01]]")
+
+
+def test_check_outdir_compares_parsed_cases(tmp_path):
+    from hlpm_lammps.rundir import check_outdir
+
+    c = case("wave_1d_dynamic")
+    d = c.to_dict()
+    other_layout = tomli_w.dumps(dict(reversed(list(d.items()))))  # the same case, its tables in another order
+    assert other_layout != dumps_toml(d)
+    (tmp_path / "case.toml").write_text(other_layout)
+    assert tomllib.loads(check_outdir(tmp_path, c)) == tomllib.loads(other_layout)
+    with pytest.raises(CaseError, match="holds a run of a different case"):
+        check_outdir(tmp_path, case("wave_1d_dynamic", "protocol.dt_safety=0.4"))
+    (tmp_path / "case.toml").write_text("not = [toml")
+    with pytest.raises(CaseError, match="holds a run of a different case"):
+        check_outdir(tmp_path, c)
