@@ -1,4 +1,4 @@
-"""Errors the package raises for input it cannot run."""
+"""Errors the user can act on (reported by ``hlpm`` as one line, exit code 2)."""
 
 
 class CaseError(ValueError):
