@@ -6,7 +6,6 @@ that a run directory stores as ``case.toml``.  ``hlpm schema`` prints the JSON S
 """
 
 from ..errors import CaseError  # noqa: F401  (first: the modules below import the physics, which imports it)
-from .checks import impact_axis  # noqa: F401
 from .document import Case  # noqa: F401
 from .files import dumps_toml, json_schema, load_case, load_raw  # noqa: F401
 from .geometry import BodySpec, GeometrySpec, HoleSpec, RandomHolesSpec  # noqa: F401

@@ -7,14 +7,8 @@ message the model builder used to give (they ran in :func:`hlpm_lammps.model.bui
 import numpy as np
 
 from .. import potentials
+from ..rigid import impact_axis
 from .fields import fail
-
-
-def impact_axis(gravity, velocity):
-    """Unit vector along which the impactor travels: gravity, or its launch velocity without it."""
-    g = np.asarray(gravity, float)
-    axis = g if np.linalg.norm(g) > 0 else np.asarray(velocity, float)
-    return axis / np.linalg.norm(axis)
 
 
 def quartic_restrictions(case):
