@@ -40,41 +40,17 @@ def cmd_deck(args):
     return 0
 
 
-def compare(case, base, progress=False):
-    """Run both engines on the case; returns a dict of agreement figures and pass flags."""
-    from .runner import run_case
-
-    results = {}
-    for engine in ("reference", "lammps"):
-        summary, res = run_case(case, engine=engine, outdir=Path(base) / engine, progress=progress)
-        results[engine] = (summary, res)
-    (s_ref, r_ref), (s_lmp, r_lmp) = results["reference"], results["lammps"]
-    from .model import build_model
-
-    x0 = build_model(case).positions
-    u_ref, u_lmp = r_ref.positions - x0, r_lmp.positions - x0
-    umax = float(np.max(np.abs(u_ref))) or 1.0
-    du = float(np.max(np.abs(u_ref - u_lmp))) / umax
-    set_ref = set(map(tuple, r_ref.bonds.tolist()))
-    set_lmp = set(map(tuple, r_lmp.bonds.tolist()))
-    out = {
-        "displacement_diff_rel": du,
-        "displacement_ok": du <= 1e-8,
-        "bonds_broken": {"reference": s_ref["bonds_broken"], "lammps": s_lmp["bonds_broken"]},
-        "broken_sets_identical": set_ref == set_lmp,
-        "metrics": {"reference": s_ref["metrics"], "lammps": s_lmp["metrics"]},
-    }
-    out["ok"] = bool(out["displacement_ok"] and out["broken_sets_identical"])
-    return out
-
-
 def cmd_verify(args):
+    from .verify import compare, report_lines
+
     case = _case(args)
-    base = args.out or tempfile.mkdtemp(prefix=f"hlpm-verify-{case.name}-")
-    out = compare(case, base, progress=not args.quiet)
-    print(f"max |u_ref - u_lammps| / max |u| = {out['displacement_diff_rel']:.3e} (limit 1e-8)", file=sys.stderr)
-    print(f"bonds broken: reference {out['bonds_broken']['reference']}, lammps {out['bonds_broken']['lammps']}; "
-          f"identical sets: {out['broken_sets_identical']}", file=sys.stderr)
+    if args.out:
+        out = compare(case, args.out, progress=not args.quiet)
+    else:  # the two run directories go with the temporary folder
+        with tempfile.TemporaryDirectory(prefix=f"hlpm-verify-{case.name}-") as base:
+            out = compare(case, base, progress=not args.quiet)
+    for line in report_lines(out):
+        print(line, file=sys.stderr)
     print(json.dumps(out))
     return 0 if out["ok"] else 1
 
