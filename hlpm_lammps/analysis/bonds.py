@@ -1,0 +1,52 @@
+"""The broken bonds of a run, read from the record its engine left (broken_bonds.dat or bonds.dump)."""
+
+import numpy as np
+
+
+def broken_bond_log(rundir):
+    """(k, 3) int array: step, id1, id2 with id1 < id2.
+
+    reference engine: the exact step of each break (broken_bonds.dat).  LAMMPS: the first
+    dump step at which the bond is missing from bonds.dump (resolution: outputs.dump_every).
+    """
+    ref = rundir / "broken_bonds.dat"
+    if ref.exists():
+        rows = [ln.split() for ln in ref.read_text().splitlines() if ln and not ln.startswith("#")]
+        arr = np.array(rows, np.int64).reshape(-1, 3)
+        arr[:, 1:] = np.sort(arr[:, 1:], axis=1)
+        return arr
+    path = rundir / "bonds.dump"
+    if not path.exists():
+        return np.zeros((0, 3), np.int64)
+    # a hand-written reader: bonds.dump is a ``dump local`` file (ITEM: ENTRIES), and the dump
+    # readers of MDAnalysis (LAMMPSDUMP) and ASE (lammpsrun) read per-atom ``ITEM: ATOMS`` frames only
+    log, prev = [], None
+    with open(path) as fh:
+        lines = fh.read().split("ITEM: TIMESTEP\n")[1:]
+    for block in lines:
+        parts = block.split("\n")
+        step = int(parts[0])
+        n = int(parts[2])
+        rows = np.array([ln.split() for ln in parts[8 : 8 + n]], np.int64).reshape(-1, 2)
+        rows = np.sort(rows, axis=1)
+        cur = set(map(tuple, rows.tolist()))
+        if prev is not None:
+            for a, b in sorted(prev - cur):
+                log.append((step, a, b))
+        prev = cur
+    return np.array(log, np.int64).reshape(-1, 3)
+
+
+def broken_by_type(rundir, n_types):
+    """Bonds of each type (0-based) broken by the end of a LAMMPS run: the broken pairs of
+    broken_bond_log looked up in data.lmp's Bonds section."""
+    text = (rundir / "data.lmp").read_text()
+    block = text.split("\nBonds\n", 1)[1].strip().split("\n\n", 1)[0]
+    bonds = np.array(block.split(), np.int64).reshape(-1, 4)  # id type a b
+    pairs = np.sort(bonds[:, 2:], axis=1)
+    base = int(pairs.max()) + 1
+    key = pairs[:, 0] * base + pairs[:, 1]
+    order = np.argsort(key)
+    log = broken_bond_log(rundir)
+    at = order[np.searchsorted(key[order], log[:, 1] * base + log[:, 2])]
+    return np.bincount(bonds[at, 1] - 1, minlength=n_types)

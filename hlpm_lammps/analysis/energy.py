@@ -1,0 +1,111 @@
+"""Energy bookkeeping of a run from its series.dat (summary.json's energy entry).
+
+E(t) = KE + PE + R(t) - W(t).  R is the energy the broken bonds (and the angles removed with
+them) held when they broke: the reference engine reports it exactly (its
+``released`` column); LAMMPS' fix bond/break deletes it from PE without reporting it, so for a
+LAMMPS run R is estimated as the energy a bond holds at r_break, type by type (model.json
+break_energy_J: k/2 (r_break - r0)^2, a table's U(r_break) - U(r0), a quartic's U0), per broken
+bond.  Velocity Verlet applies a breaking bond's force for the first half of the step at whose
+end it is removed, so the energy a break takes from KE + PE is about the bond's energy half a
+step before the removal; a bond that breaks at its first check crossed r_break somewhere in that
+step, and its energy at r_break is that figure on average (on the punch-shear test plate the
+balance closes to 4e-6, where the bond energy at the removal, the reference's count, is 1e-3
+off: the O(dt) error of test_energy).  Bonds held past their threshold (fix bond/break breaks
+one bond per atom per check) hold more than counted, and the angles removed with a bond are not
+counted.  W is the work of the loads: tractions through the
+``fix addforce`` energy (-sum x.F, relative to its initial value), prescribed velocities through
+the constraint force (minus the internal force on the group, whose sum ``fix setforce`` reports)
+times the velocity, integrated by the trapezoid rule over series samples.  relative_drift is
+(E_final - E_initial) / max over the run of (KE + PE).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bonds import broken_by_type
+
+DEFINITION = "KE + PE + energy released by breaks - work of the loads; drift relative to max(KE + PE)"
+
+
+@dataclass(frozen=True)
+class Balance:
+    """The terms of E(t) = KE + PE + R(t) - W(t), one value per series row (J)."""
+
+    kinetic: np.ndarray
+    potential: np.ndarray
+    work: np.ndarray  # W, the work of the loads
+    released: np.ndarray  # R, the energy held by the bonds (and angles) removed so far
+    released_method: str
+    total: np.ndarray  # E
+
+    def summary(self):
+        """summary.json's energy entry."""
+        e, ke, pe = self.total, self.kinetic, self.potential
+        scale = float(np.max(ke + pe)) if len(ke) else 0.0
+        return {
+            "initial_J": float(e[0]),
+            "final_J": float(e[-1]),
+            "relative_drift": float((e[-1] - e[0]) / scale) if scale > 0 else 0.0,
+            "released_by_breaks_J": float(self.released[-1]),
+            "released_method": self.released_method,
+            "work_of_loads_J": float(self.work[-1]),
+            "definition": DEFINITION,
+        }
+
+
+def external_work(series, info):
+    w = np.zeros_like(series["v_t"])
+    if info.get("impactor"):
+        e = series["f_impg"]  # gravity on the impactor, fix addforce energy -x.F
+        w += -(e - e[0])
+    for i, load in enumerate(info["loads"]):
+        if load["kind"] == "traction":
+            e = series[f"f_load{i}"]
+            w += -(e - e[0])
+        elif load["kind"] == "velocity" and any(load["velocity_m_s"]):
+            vel = np.asarray(load["velocity_m_s"])
+            power = -sum(series[f"f_load{i}[{a + 1}]"] * vel[a] for a in range(3))
+            t = series["v_t"]
+            w += np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+    return w
+
+
+def break_energy_per_bond(rundir, info):
+    """(J per broken bond, how) for LAMMPS' fix bond/break breaks, counted at r_break: each type's
+    energy there (model.json break_energy_J), weighted by the types of the bonds broken by the end
+    (exact at the end; the mix is taken as constant in between)."""
+    how = "estimated: each type's energy at r_break per broken bond"
+    energies = info.get("break_energy_J")
+    if energies is None:  # a run directory from before break_energy_J
+        k, rb, r0 = info["k_N_per_m"][0], info["r_break_m"][0], info["r0_m"]
+        return (0.5 * k * (rb - r0) ** 2 if rb is not None else 0.0), "estimated: k/2 (r_break - r0)^2 per broken bond"
+    e = np.array([0.0 if x is None else x for x in energies])
+    if len(e) == 1 or np.ptp(e) <= 1e-12 * np.max(np.abs(e)):
+        return float(e[0]), how
+    n = broken_by_type(rundir, len(e))
+    return (float(n @ e / n.sum()) if n.sum() else float(e[0])), how + " (the types' mix of the bonds broken by the end)"
+
+
+def released_energy(rundir, series, info):
+    """(R per series row in J, how it was counted): exact on the reference engine (its released
+    column); on LAMMPS the broken count times the energy per bond at r_break, plus what the
+    driver's compression and angle checks removed (counted exactly by the driver)."""
+    if "released" in series:
+        return series["released"], "exact (reference engine)"
+    per_bond, how = break_energy_per_bond(rundir, info)
+    released = series[info["series_columns"][3]] * per_bond  # deck.broken_column
+    if "v_edriver" in series:
+        released = released + series["v_edriver"]
+        if "v_ncomp" in series:
+            released = released - series["v_ncomp"] * per_bond
+        how += "; exact for the bonds and angles the compression and angle checks removed"
+    return released, how
+
+
+def energy_balance(rundir, series, info):
+    """The :class:`Balance` of a run directory's series."""
+    ke, pe = series["c_ekin"], series["c_epot"]
+    work = external_work(series, info)
+    released, how = released_energy(rundir, series, info)
+    return Balance(ke, pe, work, released, how, ke + pe + released - work)

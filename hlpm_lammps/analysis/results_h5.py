@@ -1,0 +1,113 @@
+"""results.h5: the run's series, probes, impactor record, broken bonds and final state (docs/outputs.md).
+
+Every dataset carries a ``units`` attribute: "m", "m/s", "s", "J", "N", or "1" for counts, ids,
+indices and fractions.  Counts, steps and ids are int64.  final/* holds every particle of the
+last dump frame, the rigid ones (impactor, supports) included: final/body tells them apart
+(the specimen body's index in model.json's bodies, IMPACTOR_BODY for the impactor, SUPPORT_BODY
+for a support) and final/rigid flags them.
+"""
+
+import numpy as np
+import h5py
+
+from .. import __version__
+
+IMPACTOR_BODY = -1
+SUPPORT_BODY = -2
+
+
+def _put(group, name, data, units, **attrs):
+    group[name] = data
+    group[name].attrs["units"] = units
+    for key, value in attrs.items():
+        group[name].attrs[key] = value
+    return group[name]
+
+
+def body_index(ids, info):
+    """final/body for particle ids (1-based): the specimen body's index in model.json's bodies
+    (one body from 1 to n_particles where a run directory lists none), IMPACTOR_BODY, SUPPORT_BODY."""
+    n = info["n_particles"]
+    bodies = info.get("bodies") or [{"first_id": 1, "last_id": n}]
+    body = np.full(len(ids), np.iinfo(np.int64).min, np.int64)
+    for b, spec in enumerate(bodies):
+        body[(ids >= spec["first_id"]) & (ids <= spec["last_id"])] = b
+    if info.get("impactor"):
+        body[ids == info["impactor"]["id"]] = IMPACTOR_BODY
+    for sp in info.get("supports", []):
+        body[ids == sp["id"]] = SUPPORT_BODY
+    if np.any(body == np.iinfo(np.int64).min):
+        raise ValueError(f"particle ids {ids[body == np.iinfo(np.int64).min][:5].tolist()} belong to no body of model.json")
+    return body
+
+
+def _series(h5, series, balance, broken_col):
+    g = h5.create_group("series")
+    _put(g, "step", np.rint(series["TimeStep"]).astype(np.int64), "1")
+    _put(g, "time_s", series["v_t"], "s")
+    _put(g, "kinetic_J", balance.kinetic, "J")
+    _put(g, "potential_J", balance.potential, "J")
+    _put(g, "work_of_loads_J", balance.work, "J")
+    _put(g, "bonds_broken", np.rint(series[broken_col]).astype(np.int64), "1")
+    _put(g, "released_by_breaks_J", balance.released, "J")
+
+
+def _probes(h5, series, info):
+    pg = h5.create_group("probes")
+    for p in info["probes"]:
+        q = pg.create_group(p["name"])
+        q.attrs["id"] = p["id"]
+        q.attrs["position_m"] = p["position_m"]
+        for key, col in p["columns"].items():
+            if key.startswith("u"):
+                _put(q, key + "_m", series[col], "m")
+            else:
+                _put(q, key + "_m_s", series[col], "m/s")
+
+
+def _impactor(h5, series, info):
+    from .impact import down, impactor_vector, reaction_force
+
+    ig = h5.create_group("impactor")
+    _put(ig, "reaction_force_N", reaction_force(series, info), "N")
+    _put(ig, "displacement_m", impactor_vector(series, "u", info), "m")
+    _put(ig, "velocity_m_s", impactor_vector(series, "v", info), "m/s")
+    probe = next((p for p in info["probes"] if p["name"] == "specimen_deflection"), None)
+    if probe is not None:  # run folders written before the probe existed have none
+        u = np.column_stack([series[probe["columns"]["u" + ax]] for ax in "xyz"[: info["dimension"]]])
+        _put(ig, "specimen_deflection_m", u @ down(info), "m", particle_id=probe["id"])
+
+
+def _final(h5, frame, info):
+    step, _, cols = frame
+    f = h5.create_group("final")
+    f.attrs["step"] = step
+    ids = cols["id"].astype(np.int64)
+    body = body_index(ids, info)
+    _put(f, "id", ids, "1")
+    _put(f, "body", body, "1", impactor=IMPACTOR_BODY, support=SUPPORT_BODY)
+    _put(f, "rigid", body < 0, "1")
+    _put(f, "x_m", np.column_stack([cols["x"], cols["y"], cols["z"]]), "m")
+    _put(f, "v_m_s", np.column_stack([cols["vx"], cols["vy"], cols["vz"]]), "m/s")
+    _put(f, "fracture_density", cols["v_fd"], "1")
+
+
+def write_results(path, info, engine, series, balance, log, frame):
+    """Write results.h5 at path (through a temporary file: a reader never sees half of one).
+
+    series: series.dat's columns; balance: the run's energy Balance; log: broken_bond_log's
+    (k, 3) array; frame: the last dump frame (step, box, columns) or None."""
+    tmp = path.with_name(path.name + ".tmp")
+    with h5py.File(tmp, "w") as h5:
+        h5.attrs["units"] = "SI: m, kg, s, N, J, m/s"
+        h5.attrs["hlpm_lammps_version"] = __version__
+        h5.attrs["engine"] = engine
+        h5.attrs["case"] = info["case"]
+        _series(h5, series, balance, info["series_columns"][3])  # deck.broken_column
+        _probes(h5, series, info)
+        if info.get("impactor"):
+            _impactor(h5, series, info)
+        _put(h5, "broken_bonds", log, "1", columns="step id1 id2")
+        if frame is not None:
+            _final(h5, frame, info)
+    tmp.replace(path)
