@@ -33,3 +33,60 @@ def hlpm_env():
 @pytest.fixture
 def env():
     return hlpm_env()
+
+
+def perturbed(m, scale=0.01, seed=7):
+    """The model with its specimen particles moved by scale r0 at random (in the lattice's plane
+    or line), so every bond carries a force at step 0."""
+    import dataclasses
+
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    d = scale * m.case.lattice.r0 * rng.standard_normal(m.positions.shape)
+    if m.dimension == 2:
+        d[:, 2] = 0
+    if m.case.lattice.kind == "chain":
+        d[:, 1] = 0
+    return dataclasses.replace(m, positions=m.positions + d)
+
+
+def run_both(m, tmp_path):
+    """Results of the model on both engines (tmp_path/reference, tmp_path/lammps): {engine: Result}."""
+    from hlpm_lammps.engines import get_engine
+
+    return {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ("reference", "lammps")}
+
+
+def broken(m, result):
+    """The bonds (0-based pairs) of the model that are not intact at the end of the run."""
+    return set(map(tuple, m.bonds.tolist())) - set(map(tuple, result.bonds.tolist()))
+
+
+def small_fracture(*extra):
+    """poisson_fracture_021 shrunk to a 6 mm plate with a 1 mm hole pulled apart at 2 x 20 m/s for
+    400 steps: ~256 particles, some 70 bonds break, under a second on either engine."""
+    return case("poisson_fracture_021", *SMALL_FRACTURE, *extra)
+
+
+SMALL_FRACTURE = ("geometry.bodies.0.size=[0.006, 0.006]", "geometry.bodies.0.holes.0.center=[0.003, 0.003]",
+                  "geometry.bodies.0.holes.0.radius=0.001", "loads.0.velocity=[0.0, 20.0, 0.0]",
+                  "loads.1.velocity=[0.0, -20.0, 0.0]", "protocol.n_steps=400", "outputs.dump_every=100",
+                  "outputs.series_every=10", "outputs.images=false")
+
+
+def beam(*extra):
+    """nylon66_indentation shrunk: a 40 x 6 mm beam (r0 = 1 mm) on two rigid supports under the
+    impactor, 1 mm above contact at 5 m/s, for 1.5e-4 s."""
+    return case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
+                'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
+                "impactor.position=[0.02, 0.0109]", "impactor.radius=0.005", "impactor.velocity=[0.0, -5.0]",
+                "protocol.duration=1.5e-4", "outputs.dump_every=100", "outputs.series_every=1", *extra)
+
+
+def plate(*extra):
+    """A small clamped plate (2 mm cells, 3 layers) under the flat punch."""
+    return case("vinylester_punch_shear", "geometry.bodies.0.size=[0.03, 0.03, 0.006]", "lattice.r0=2.0e-3",
+                'loads=[{name="clamp", kind="fixed", where="back", outside_circle=[0.015, 0.015, 0.011]}]',
+                "impactor.shape='flat'", "impactor.radius=0.004", "impactor.position=[0.0151, 0.0149, 0.0061]",
+                "protocol.duration=6e-5", "outputs.dump_every=100", "outputs.series_every=1", *extra)
