@@ -8,8 +8,9 @@ import pytest
 from hlpm_lammps.engines import get_engine
 from hlpm_lammps.io.dump import read_series
 from hlpm_lammps.runner import run_case
+from hlpm_lammps.verify import DISPLACEMENT_LIMIT, displacement_diff_rel
 
-from conftest import case, model
+from conftest import beam, broken, model, plate
 
 ENGINES = ["reference", "lammps"]
 
@@ -86,13 +87,6 @@ def test_no_slip_contact_drags_the_particle_along(engine, contact, tmp_path):
         assert vy < -0.05
 
 
-def _beam(*extra):
-    return case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
-                'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
-                "impactor.position=[0.02, 0.0109]", "impactor.radius=0.005", "impactor.velocity=[0.0, -5.0]",
-                "protocol.duration=1.5e-4", "outputs.dump_every=100", "outputs.series_every=1", *extra)
-
-
 @pytest.mark.parametrize("engine", ENGINES)
 def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     """Breaking off: impactor + beam energy (KE + PE - work of gravity) conserved to 1e-3 of the
@@ -100,7 +94,7 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
     momentum stays zero."""
     rollers = ('loads=[{kind="fixed", where=[0.0045, 0.0055, -0.0001, 0.0001], dofs="y"},'
                ' {kind="fixed", where=[0.0345, 0.0355, -0.0001, 0.0001], dofs="y"}]')
-    c = _beam("interaction.breaking=false", "supports=[]", rollers)
+    c = beam("interaction.breaking=false", "supports=[]", rollers)
     s, res = run_case(c, engine, tmp_path / engine, progress=False)
     e = s["energy"]
     ke0 = 0.5 * c.impactor.mass * 5.0**2
@@ -130,7 +124,7 @@ def test_elastic_beam_impact_conserves_energy(engine, tmp_path):
 @pytest.mark.parametrize("contact", ["penalty", "no_slip"])
 def test_beam_impact_same_on_both_engines(contact, tmp_path):
     """RF(t) agrees to 1e-6 of its peak before the first break; identical broken-bond sets."""
-    c = _beam("impactor.velocity=[0.0, -40.0]", f"impactor.contact='{contact}'")
+    c = beam("impactor.velocity=[0.0, -40.0]", f"impactor.contact='{contact}'")
     out = {}
     for e in ENGINES:
         s, res = run_case(c, e, tmp_path / e, progress=False)
@@ -155,9 +149,7 @@ def test_beam_impact_same_on_both_engines(contact, tmp_path):
     a, b = reaction_force(qr, info)[:first], reaction_force(ql, info)[:first]
     assert np.max(a) > 100.0  # in contact well before the first break
     assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(a))
-    br = set(map(tuple, m.bonds.tolist())) - set(map(tuple, rr.bonds.tolist()))
-    bl = set(map(tuple, m.bonds.tolist())) - set(map(tuple, rl.bonds.tolist()))
-    assert br == bl
+    assert broken(m, rr) == broken(m, rl)
 
 
 @pytest.mark.parametrize("engine", ENGINES)
@@ -198,15 +190,14 @@ def test_support_pushes_and_never_pulls(engine, tmp_path):
 
 def test_beam_on_supports_same_on_both_engines(tmp_path):
     """Unilateral supports under the beam: both engines agree, and energy is conserved elastically."""
-    c = _beam("interaction.breaking=false")
+    c = beam("interaction.breaking=false")
     out = {e: run_case(c, e, tmp_path / e, progress=False) for e in ENGINES}
     (sr, rr), (sl, rl) = out["reference"], out["lammps"]
     from hlpm_lammps import build_model
 
     m = build_model(c)
     assert len(m.supports) == 2
-    u = rr.positions - m.positions
-    assert np.max(np.abs(rl.positions - rr.positions)) <= 1e-8 * np.max(np.abs(u))
+    assert displacement_diff_rel(m.positions, rr.positions, rl.positions) <= DISPLACEMENT_LIMIT
     ke0 = 0.5 * c.impactor.mass * 5.0**2
     for s in (sr, sl):
         assert abs(s["energy"]["final_J"] - s["energy"]["initial_J"]) < 1e-3 * ke0
@@ -272,18 +263,10 @@ def test_flat_punch_on_a_rigid_wall(engine, tmp_path):
     assert s["v_impvz"][-1] == pytest.approx(1.0, rel=1e-3)
 
 
-def _plate(*extra):
-    """A small clamped plate (2 mm cells, 3 layers) under the flat punch."""
-    return case("vinylester_punch_shear", "geometry.bodies.0.size=[0.03, 0.03, 0.006]", "lattice.r0=2.0e-3",
-                'loads=[{name="clamp", kind="fixed", where="back", outside_circle=[0.015, 0.015, 0.011]}]',
-                "impactor.shape='flat'", "impactor.radius=0.004", "impactor.position=[0.0151, 0.0149, 0.0061]",
-                "protocol.duration=6e-5", "outputs.dump_every=100", "outputs.series_every=1", *extra)
-
-
 @pytest.mark.parametrize("engine", ENGINES)
 def test_elastic_flat_punch_conserves_energy(engine, tmp_path):
     """Breaking off: punch + plate energy conserved to 1e-4 of the largest potential energy."""
-    c = _plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
+    c = plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
     s, _ = run_case(c, engine, tmp_path / engine, progress=False)
     assert s["metrics"]["peak_load_N"] > 100.0
     e = s["energy"]
@@ -300,7 +283,7 @@ def test_flat_punch_same_on_both_engines(tmp_path):
     from hlpm_lammps import build_model
     from hlpm_lammps.analysis.impact import reaction_force
 
-    c = _plate("impactor.velocity=[0.0, 0.0, -40.0]")
+    c = plate("impactor.velocity=[0.0, 0.0, -40.0]")
     out = {e: run_case(c, e, tmp_path / e, progress=False)[1] for e in ENGINES}
     q = {e: read_series(tmp_path / e / "series.dat") for e in ENGINES}
     info = json.loads((tmp_path / "reference" / "model.json").read_text())
@@ -310,8 +293,8 @@ def test_flat_punch_same_on_both_engines(tmp_path):
     assert np.max(a) > 100.0
     assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(a))
     m = build_model(c)
-    broken = [set(map(tuple, m.bonds.tolist())) - set(map(tuple, out[e].bonds.tolist())) for e in ENGINES]
-    assert broken[0] and broken[0] == broken[1]
+    gone = [broken(m, out[e]) for e in ENGINES]
+    assert gone[0] and gone[0] == gone[1]
 
 
 def test_first_break_metric_counts_from_contact():
@@ -342,10 +325,10 @@ def test_lammps_break_energy_type_by_type(tmp_path):
     from hlpm_lammps import build_model
     from hlpm_lammps.analysis.run import broken_by_type
 
-    c = _plate("impactor.velocity=[0.0, 0.0, -10.0]", "protocol.duration=1.5e-4")
+    c = plate("impactor.velocity=[0.0, 0.0, -10.0]", "protocol.duration=1.5e-4")
     out = {e: run_case(c, e, tmp_path / e, progress=False) for e in ENGINES}
     m = build_model(c)
-    gone = set(map(tuple, m.bonds.tolist())) - set(map(tuple, out["reference"][1].bonds.tolist()))
+    gone = broken(m, out["reference"][1])
     btype = {tuple(b): t for b, t in zip(m.bonds.tolist(), m.bond_type.tolist())}
     n = np.bincount([btype[b] for b in gone], minlength=2)
     assert n.min() > 100

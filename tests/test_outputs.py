@@ -4,7 +4,6 @@ MDAnalysis reads the data file with its bonds and the dump."""
 import json
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import h5py
@@ -15,7 +14,7 @@ from hlpm_lammps.analysis.run import analyse
 from hlpm_lammps.case import Case
 from hlpm_lammps.runner import run_case, write_deck
 
-from conftest import BIN, case, case_path, hlpm_env
+from conftest import BIN, case, case_path, hlpm_env, plate
 
 PHYSICS_KEYS = ("case", "n_particles", "n_bonds", "n_angles", "n_steps", "dt_s", "dt_stable_s", "bonds_broken")
 
@@ -28,24 +27,16 @@ def driver_run(tmp_path_factory):
 
 
 def test_run_directory_contents(driver_run):
+    """The shipped wave case's run: its metrics, particle count and probes (the files, summary
+    schema and results.h5 layout of every run: test_engine_contract)."""
     out, summary, _ = driver_run
-    for name in ("case.toml", "data.lmp", "in.lmp", "log.lammps", "dump.lammpstrj", "results.h5", "summary.json"):
-        assert (out / name).exists(), name
-    on_disk = json.loads((out / "summary.json").read_text())
-    assert on_disk == summary
-    for key in PHYSICS_KEYS + ("engine", "wall_s", "energy", "metrics"):
-        assert key in summary
     assert set(summary["metrics"]) >= {"wave_speed_m_s", "arrival_L4_s", "arrival_L2_s"}
     assert summary["n_particles"] == 15 * 128 - 7
-    # the resolved case reloads to the same case
-    with open(out / "case.toml", "rb") as fh:
-        resolved = Case.from_dict(tomllib.load(fh))
-    assert resolved == case("wave_2d_dynamic")
     with h5py.File(out / "results.h5") as h5:
-        assert h5.attrs["units"].startswith("SI")
-        assert h5["series/time_s"].shape == h5["series/kinetic_J"].shape
-        assert h5["broken_bonds"].shape == (summary["bonds_broken"], 3)
         assert set(h5["probes"]) == {"L4", "L2"}
+        assert set(h5["probes/L2"]) == {"ux_m", "uy_m", "vx_m_s", "vy_m_s"}
+        assert h5["probes/L2"].attrs["id"] == next(p["id"] for p in json.loads((out / "model.json").read_text())["probes"]
+                                                   if p["name"] == "L2")
         fd = h5["final/fracture_density"][:]
         assert 0 <= fd.min() and fd.max() <= 1 and fd.max() > 0
 
@@ -102,9 +93,7 @@ def test_mpiexec_lmp_deck_matches_serial_elastic(tmp_path):
 def test_mpiexec_flat_punch_matches_serial(tmp_path):
     """The flat punch (moving region, fix wall/region, its reaction on the impactor) under
     `mpiexec -n 2 lmp -in`: the serial impact metrics and energy to round-off."""
-    from test_impact import _plate
-
-    res = _serial_and_two_ranks(_plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]"), tmp_path)
+    res = _serial_and_two_ranks(plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]"), tmp_path)
     assert res[1]["metrics"]["peak_load_N"] > 100.0
     for key in ("peak_load_N", "time_of_peak_s", "deflection_at_peak_m", "impact_energy_J"):
         assert res[2]["metrics"][key] == pytest.approx(res[1]["metrics"][key], rel=1e-9), key
