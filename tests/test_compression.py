@@ -14,7 +14,7 @@ from hlpm_lammps.case import CaseError
 from hlpm_lammps.engines import get_engine
 from hlpm_lammps.io.dump import read_series
 
-from conftest import model
+from conftest import broken, model, run_both
 
 ENGINES = ["reference", "lammps"]
 EPS_C = 0.01
@@ -63,9 +63,8 @@ def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
     counts row by row and the same energy held by the crushed bonds on both engines."""
     m = model("wave_2d_kinematic", "interaction.eps_compression=0.03", f"interaction.break_every={every}")
     sets, series = {}, {}
-    for e in ENGINES:
-        r = get_engine(e).run(m, tmp_path / e, progress=False)
-        sets[e] = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
+    for e, r in run_both(m, tmp_path).items():
+        sets[e] = broken(m, r)
         series[e] = read_series(tmp_path / e / "series.dat")
     ref, lmp = series["reference"], series["lammps"]
     assert ref["v_ncomp"][-1] > 0 and np.array_equal(ref["v_ncomp"], lmp["v_ncomp"])
@@ -82,7 +81,7 @@ def test_compression_with_angles_identical_on_both_engines(tmp_path):
     m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
               "interaction.eps_compression=0.03", "geometry.bodies.0.size=[0.127, 0.012991]")
     assert len(m.angle_types) == 6
-    res = {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ENGINES}
+    res = run_both(m, tmp_path)
     crushed = {e: read_series(tmp_path / e / "series.dat")["v_ncomp"][-1] for e in ENGINES}
     assert crushed["reference"] == crushed["lammps"] > 0
     sets = {e: set(map(tuple, r.bonds.tolist())) for e, r in res.items()}
@@ -123,7 +122,7 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
               "interaction.angle_limits=[57.0, 63.0]", "geometry.bodies.0.size=[0.127, 0.012991]")
     assert len(m.angle_types) == 6 and np.bincount(m.angle_type).min() > 0.99 * m.n_angles / 6
-    res = {e: get_engine(e).run(m, tmp_path / e, progress=False) for e in ENGINES}
+    res = run_both(m, tmp_path)
     sets = {e: _angle_set(r.angles) for e, r in res.items()}
     assert sets["reference"] == sets["lammps"]
     r = res["reference"]

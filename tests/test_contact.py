@@ -6,7 +6,9 @@ import pytest
 from hlpm_lammps.engines import get_engine
 from hlpm_lammps.io.dump import iter_dump, read_series
 
-from conftest import model
+from hlpm_lammps.verify import DISPLACEMENT_LIMIT, displacement_diff_rel
+
+from conftest import model, run_both
 
 R0 = 1e-3
 DY = float(np.sqrt(3) / 2 * R0)
@@ -73,10 +75,8 @@ def test_contact_energy_error_shrinks_with_dt(tmp_path):
 
 def test_contact_same_on_both_engines(tmp_path):
     m = two_blocks()
-    r = get_engine("reference").run(m, tmp_path / "r", progress=False)
-    l = get_engine("lammps").run(m, tmp_path / "l", progress=False)
-    u = r.positions - m.positions
-    assert np.max(np.abs(l.positions - r.positions)) <= 1e-8 * np.max(np.abs(u))
+    res = run_both(m, tmp_path)
+    assert displacement_diff_rel(m.positions, res["reference"].positions, res["lammps"].positions) <= DISPLACEMENT_LIMIT
 
 
 def test_no_contact_force_between_bonded_or_distant(tmp_path):

@@ -11,19 +11,9 @@ import pytest
 from hlpm_lammps.engines import get_engine
 from hlpm_lammps.engines import lammps as lmp_engine
 from hlpm_lammps.engines import reference as ref_engine
+from hlpm_lammps.verify import DISPLACEMENT_LIMIT, displacement_diff_rel
 
-from conftest import model
-
-
-def _perturbed(name, *overrides, scale=0.01):
-    m = model(name, *overrides)
-    rng = np.random.default_rng(7)
-    d = scale * m.case.lattice.r0 * rng.standard_normal(m.positions.shape)
-    if m.dimension == 2:
-        d[:, 2] = 0
-    if m.case.lattice.kind == "chain":
-        d[:, 1] = 0
-    return dataclasses.replace(m, positions=m.positions + d)
+from conftest import broken, model, perturbed, run_both
 
 
 @pytest.mark.parametrize("name,extra", [
@@ -35,7 +25,7 @@ def _perturbed(name, *overrides, scale=0.01):
 ])
 def test_forces_at_step0(name, extra, tmp_path):
     """Perturbed lattice with loads: per-particle forces agree to 1e-10 of the largest force."""
-    m = _perturbed(name, *extra)
+    m = perturbed(model(name, *extra))
     f_ref = ref_engine.initial_forces(m)
     f_lmp = lmp_engine.initial_forces(m, tmp_path)
     scale = np.max(np.abs(f_ref))
@@ -43,28 +33,15 @@ def test_forces_at_step0(name, extra, tmp_path):
     assert np.max(np.abs(f_lmp - f_ref)) <= 1e-10 * scale
 
 
-def _both(m, tmp_path):
-    out = {}
-    for e in ("reference", "lammps"):
-        out[e] = get_engine(e).run(m, tmp_path / e, progress=False)
-    return out["reference"], out["lammps"]
-
-
 @pytest.mark.parametrize("name", ["wave_1d_dynamic", "wave_1d_kinematic", "wave_2d_dynamic", "wave_2d_kinematic"])
 def test_elastic_wave_trajectories(name, tmp_path):
     """Elastic wave runs (breaking off): final displacements agree to 1e-8 of the largest one."""
     m = model(name, "interaction.breaking=false", "outputs.dump_every=200")
-    r, l = _both(m, tmp_path)
-    u_ref, u_lmp = r.positions - m.positions, l.positions - m.positions
-    umax = np.max(np.abs(u_ref))
-    assert umax > 1e-5  # the wave moved the bar (~0.1 mm)
-    assert np.max(np.abs(u_lmp - u_ref)) <= 1e-8 * umax
+    res = run_both(m, tmp_path)
+    r, l = res["reference"], res["lammps"]
+    assert np.max(np.abs(r.positions - m.positions)) > 1e-5  # the wave moved the bar (~0.1 mm)
+    assert displacement_diff_rel(m.positions, r.positions, l.positions) <= DISPLACEMENT_LIMIT
     assert np.max(np.abs(l.velocities - r.velocities)) <= 1e-8 * np.max(np.abs(r.velocities))
-
-
-def _broken(res, m):
-    intact = set(map(tuple, res.bonds.tolist()))
-    return set(map(tuple, m.bonds.tolist())) - intact
 
 
 @pytest.mark.parametrize("name,overrides", [
@@ -75,8 +52,8 @@ def _broken(res, m):
 ])
 def test_broken_bond_sets_identical(name, overrides, tmp_path):
     m = model(name, *overrides)
-    r, l = _both(m, tmp_path)
-    br, bl = _broken(r, m), _broken(l, m)
+    res = run_both(m, tmp_path)
+    br, bl = broken(m, res["reference"]), broken(m, res["lammps"])
     assert len(br) > 0
     assert br == bl
 

@@ -249,11 +249,10 @@ class TestCrossEngine:
         assert out["broken_sets_identical"] and out["ok"]
         assert out["bonds_broken"]["reference"] == out["bonds_broken"]["lammps"]
         assert (out["bonds_broken"]["reference"] > 0) == m.case.interaction.breaking
-        vscale = np.max(np.abs(ref.result.velocities))
-        assert np.max(np.abs(lmp.result.velocities - ref.result.velocities)) <= DISPLACEMENT_LIMIT * vscale
+        vscale = np.max(np.abs(ref.result.velocities))  # velocities: 1e-8 of the fastest, as test_cross_engine's
+        assert np.max(np.abs(lmp.result.velocities - ref.result.velocities)) <= 1e-8 * vscale
         if m.impactor is not None:
-            np.testing.assert_allclose(lmp.result.impactor_velocity, ref.result.impactor_velocity,
-                                       rtol=0, atol=DISPLACEMENT_LIMIT * vscale)
+            np.testing.assert_allclose(lmp.result.impactor_velocity, ref.result.impactor_velocity, rtol=0, atol=1e-8 * vscale)
 
     def test_run_directories_agree(self, runs, name):
         """The same verdict from the run directories alone (results.h5, the break records)."""

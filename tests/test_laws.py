@@ -15,13 +15,12 @@ import pytest
 
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
-from hlpm_lammps.engines import get_engine
 from hlpm_lammps.engines import lammps as lmp_engine
 from hlpm_lammps.engines import reference as ref_engine
 from hlpm_lammps.forces import ForceField
 from hlpm_lammps.stability import numerical_omega_max
 
-from conftest import case, case_path, hlpm_env, model
+from conftest import broken, case, case_path, hlpm_env, model, run_both
 
 R0 = 1e-3
 SMALL = ("geometry.bodies.0.size=[0.012, 0.008]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
@@ -223,10 +222,9 @@ def test_three_body_breaking_identical_on_both_engines(law, nu, tmp_path):
     """Strip driven at 60 m/s with three-body terms: same broken bonds, same surviving angles
     (every angle that contained a broken bond is gone on both engines)."""
     m = model("wave_2d_kinematic", f"interaction.law='{law}'", f"material.nu={nu}")
-    r = get_engine("reference").run(m, tmp_path / "ref", progress=False)
-    l = get_engine("lammps").run(m, tmp_path / "lmp", progress=False)
-    br = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
-    bl = set(map(tuple, m.bonds.tolist())) - set(map(tuple, l.bonds.tolist()))
+    res = run_both(m, tmp_path)
+    r, l = res["reference"], res["lammps"]
+    br, bl = broken(m, r), broken(m, l)
     assert len(br) > 0 and br == bl
     assert r.n_angles == l.n_angles < m.n_angles
     # the reference's surviving angles are exactly those with both bonds intact

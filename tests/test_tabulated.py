@@ -8,10 +8,11 @@ import pytest
 from hlpm_lammps import potentials, tables
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
-from hlpm_lammps.engines import get_engine
 from hlpm_lammps.engines import lammps as lmp_engine
 
-from conftest import case, model
+from hlpm_lammps.verify import DISPLACEMENT_LIMIT, displacement_diff_rel
+
+from conftest import broken, case, model, run_both
 
 R0 = 1e-3
 SOFTENING = "interaction.force_table=[[-0.3, -0.3], [0.0, 0.0], [0.01, 0.01], [0.02, 0.012], [0.05, 0.0]]"
@@ -113,12 +114,10 @@ def test_breaking_identical_on_both_engines(law, forces, tmp_path):
     lengths tie to round-off (the 15-row strip has such ties, see test_cross_engine)."""
     over = [f"interaction.law='{law}'"] + ([forces] if forces else [])
     m = model("wave_2d_kinematic", *over, f"geometry.bodies.0.size=[0.127, {15 * np.sqrt(3) / 2 * R0 * 1.0001}]")
-    r = get_engine("reference").run(m, tmp_path / "ref", progress=False)
-    l = get_engine("lammps").run(m, tmp_path / "lmp", progress=False)
-    br = set(map(tuple, m.bonds.tolist())) - set(map(tuple, r.bonds.tolist()))
-    bl = set(map(tuple, m.bonds.tolist())) - set(map(tuple, l.bonds.tolist()))
+    res = run_both(m, tmp_path)
+    br, bl = broken(m, res["reference"]), broken(m, res["lammps"])
     assert len(br) > 0 and br == bl
-    assert np.max(np.abs(l.positions - r.positions)) <= 1e-8 * np.max(np.abs(r.positions - m.positions))
+    assert displacement_diff_rel(m.positions, res["reference"].positions, res["lammps"].positions) <= DISPLACEMENT_LIMIT
 
 
 def test_lj_time_step_uses_compression_stiffness():
