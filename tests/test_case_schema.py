@@ -14,8 +14,14 @@ from hlpm_lammps.case import Case, CaseError, dumps_toml, load_case
 
 from conftest import case, case_path, hlpm_env
 
-REF = json.loads((Path(__file__).parent / "data" / "resolved_1985bf0.json").read_text())
+DATA = Path(__file__).parent / "data"
+REF = json.loads((DATA / "resolved_1985bf0.json").read_text())
 CASES = sorted(p.stem for p in (Path(__file__).parents[1] / "cases").glob("*.toml"))
+OLD = DATA / "cases_1985bf0"  # the case files as 1985bf0 shipped them (the shipped ones have had comments edited since)
+
+
+def old_case(name, *overrides):
+    return load_case(OLD / f"{name}.toml", list(overrides))
 
 
 def _json(d):
@@ -29,13 +35,21 @@ def test_reference_covers_every_shipped_case():
 
 @pytest.mark.parametrize("name", CASES)
 def test_resolved_case_as_1985bf0(name):
-    assert _json(case(name).to_dict()) == _json(REF["cases"][name])
+    assert _json(old_case(name).to_dict()) == _json(REF["cases"][name])
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_shipped_case_resolves_as_its_1985bf0_file(name):
+    """Today's shipped files differ from 1985bf0's in comments and the description's citations only."""
+    now, then = case(name).to_dict(), old_case(name).to_dict()
+    now.pop("description", None), then.pop("description", None)
+    assert _json(now) == _json(then)
 
 
 @pytest.mark.parametrize("key", sorted(REF["overrides"]))
 def test_overrides_resolve_as_1985bf0(key):
     entry = REF["overrides"][key]
-    assert _json(case(entry["case"], *entry["set"]).to_dict()) == _json(entry["resolved"])
+    assert _json(old_case(entry["case"], *entry["set"]).to_dict()) == _json(entry["resolved"])
 
 
 def test_reference_holds_the_named_overrides():

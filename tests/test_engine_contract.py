@@ -21,7 +21,7 @@ from hlpm_lammps import build_model
 from hlpm_lammps.analysis.results_h5 import IMPACTOR_BODY, SUPPORT_BODY
 from hlpm_lammps.case import Case
 from hlpm_lammps.engines import ENGINES, Engine, Result, get_engine
-from hlpm_lammps.io.deck import series_columns
+from hlpm_lammps.io.columns import series_names
 from hlpm_lammps.io.dump import iter_dump, read_series
 from hlpm_lammps.runner import run_case
 from hlpm_lammps.verify import DISPLACEMENT_LIMIT, FORCE_LIMIT, compare_results, compare_rundirs, force_diff_rel
@@ -122,7 +122,7 @@ class TestEngineContract:
         """TimeStep, then model.json's series_columns; the reference engine appends `released`
         (the exact energy of its broken bonds and angles, J)."""
         info = json.loads((run.outdir / "model.json").read_text())
-        assert info["series_columns"] == series_columns(model)
+        assert info["series_columns"] == series_names(model)
         extra = ["released"] if run.engine == "reference" else []
         assert list(read_series(run.outdir / "series.dat")) == ["TimeStep"] + info["series_columns"] + extra
 
