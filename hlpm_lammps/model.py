@@ -15,10 +15,9 @@ from scipy.spatial import cKDTree
 from . import lattice as lat
 from . import potentials
 from .errors import CaseError
-from .laws import AngleType, BondType, make_law  # noqa: F401  (BondType, AngleType: re-exported)
+from .laws import make_law
 from .loads import resolve_loads, resolve_probes
-from .rigid import (ContactLaw, Impactor, Support, deflection_probe, make_impactor, make_supports,  # noqa: F401
-                    no_slip_limit, with_rigid_stiffness)
+from .rigid import ContactLaw, Impactor, deflection_probe, make_impactor, make_supports, no_slip_limit, with_rigid_stiffness
 from .units import DeckUnits
 
 SKIN_FRACTION = 0.3  # neighbour-list skin in units of r0 (LAMMPS' neighbor and the reference's lists)

@@ -66,33 +66,43 @@ def prepare(outdir, model):
     return outdir
 
 
-def model_info(model):
-    """What the analysis needs besides the case (JSON-ready)."""
+def _probes_info(model):
     cols = {c.name for c in probe_columns(model)}
-    probes = []
     axes = "xyz"[: model.dimension]
+    probes = []
     for p, probe in enumerate(model.probes):
-        probes.append(
-            {
-                "name": probe.name,
-                "id": probe.index + 1,
-                "position_m": probe.position.tolist(),
-                "columns": {f"u{ax}": f"v_pr{p}u{ax}" for ax in axes} | {f"v{ax}": f"v_pr{p}v{ax}" for ax in axes},
-            }
-        )
-        assert all(c in cols for c in probes[-1]["columns"].values())
-    loads = []
-    for i, load in enumerate(model.loads):
-        loads.append(
-            {
-                "name": load.name,
-                "kind": load.kind,
-                "n_particles": int(load.index.size),
-                "velocity_m_s": None if load.velocity is None else load.velocity.tolist(),
-                "force_per_particle_N": None if load.force is None else load.force[0].tolist(),
-            }
-        )
+        columns = {f"u{ax}": f"v_pr{p}u{ax}" for ax in axes} | {f"v{ax}": f"v_pr{p}v{ax}" for ax in axes}
+        assert set(columns.values()) <= cols
+        probes.append({"name": probe.name, "id": probe.index + 1, "position_m": probe.position.tolist(), "columns": columns})
+    return probes
+
+
+def _loads_info(model):
+    return [{"name": load.name, "kind": load.kind, "n_particles": int(load.index.size),
+             "velocity_m_s": None if load.velocity is None else load.velocity.tolist(),
+             "force_per_particle_N": None if load.force is None else load.force[0].tolist()}
+            for load in model.loads]
+
+
+def _rigid_info(model):
+    """(impactor dict or None, supports list) with their LAMMPS ids."""
+    imp = model.impactor
+    impactor = None if imp is None else {
+        "id": model.n_particles + 1, "mass_kg": imp.mass,
+        "position_m": imp.position.tolist(), "velocity_m_s": imp.velocity.tolist(),
+        "gravity_m_s2": imp.gravity.tolist(), "contact_k_N_per_m": imp.k,
+        "contact_cut_m": imp.r_cut, "shape": imp.shape,
+        **({"core_radius_m": imp.core_radius, "core_offset_m": imp.core_offset} if imp.shape == "flat" else {})}
+    supports = [{"id": model.n_particles + (imp is not None) + i + 1, "position_m": sp.position.tolist(),
+                 "contact_k_N_per_m": sp.k, "contact_cut_m": sp.r_cut} for i, sp in enumerate(model.supports)]
+    return impactor, supports
+
+
+def model_info(model):
+    """What the analysis needs besides the case (JSON-ready); docs/outputs.md lists the keys."""
     lo, hi = model.positions.min(axis=0), model.positions.max(axis=0)
+    impactor, supports = _rigid_info(model)
+    columns = series_columns(model)
     return {
         "case": model.name,
         "dimension": model.dimension,
@@ -111,18 +121,10 @@ def model_info(model):
         "r_compress_m": [bt.r_compress for bt in model.bond_types],
         "breaking": model.breaking,
         "bbox_m": [lo.tolist(), hi.tolist()],
-        "series_columns": [c.name for c in series_columns(model)],
-        "series_units": {c.name: c.unit for c in series_columns(model)},
-        "impactor": None if model.impactor is None else {
-            "id": model.n_particles + 1, "mass_kg": model.impactor.mass,
-            "position_m": model.impactor.position.tolist(), "velocity_m_s": model.impactor.velocity.tolist(),
-            "gravity_m_s2": model.impactor.gravity.tolist(), "contact_k_N_per_m": model.impactor.k,
-            "contact_cut_m": model.impactor.r_cut, "shape": model.impactor.shape,
-            **({"core_radius_m": model.impactor.core_radius, "core_offset_m": model.impactor.core_offset}
-               if model.impactor.shape == "flat" else {})},
-        "supports": [{"id": model.n_particles + (model.impactor is not None) + i + 1,
-                      "position_m": sp.position.tolist(), "contact_k_N_per_m": sp.k, "contact_cut_m": sp.r_cut}
-                     for i, sp in enumerate(model.supports)],
+        "series_columns": [c.name for c in columns],
+        "series_units": {c.name: c.unit for c in columns},
+        "impactor": impactor,
+        "supports": supports,
         "r0_m": model.r0,
         "deck_length_per_m": model.deck_length,
         "law_info": model.info,  # the law's constants and, for lj and quartic, the strength it implies
@@ -132,6 +134,6 @@ def model_info(model):
              "last_id": int(np.flatnonzero(model.body == i)[-1]) + 1}
             for i, b in enumerate(model.bodies)
         ],
-        "probes": probes,
-        "loads": loads,
+        "probes": _probes_info(model),
+        "loads": _loads_info(model),
     }

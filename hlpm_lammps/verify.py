@@ -64,7 +64,7 @@ def compare_results(x0, results, summaries):
 
 def _rundir_state(rundir):
     """(initial specimen positions, final specimen positions, broken pairs, summary) of a run directory."""
-    from .analysis.run import broken_bond_log
+    from .analysis.bonds import broken_bond_log
     from .io.dump import first_frame
 
     rundir = Path(rundir)

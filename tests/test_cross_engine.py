@@ -63,7 +63,7 @@ def test_breaking_divergence_is_a_roundoff_tie(tmp_path):
     mirror line has two mirror-image candidate bonds whose r^2 differ only by round-off; each engine
     picks the longer of its own, and fix bond/break breaks one bond per particle per check."""
     m = model("wave_2d_dynamic", "outputs.dump_every=1", "protocol.n_steps=560")
-    from hlpm_lammps.analysis.run import broken_bond_log
+    from hlpm_lammps.analysis.bonds import broken_bond_log
 
     get_engine("reference").run(m, tmp_path / "ref", progress=False)
     get_engine("lammps").run(m, tmp_path / "lmp", progress=False)

@@ -323,7 +323,7 @@ def test_lammps_break_energy_type_by_type(tmp_path):
     broken set, type by type) and LAMMPS' energy balance closes to 1e-4 (measured 4e-6; counting
     every break at the first type's energy, as before, leaves 2.3e-3)."""
     from hlpm_lammps import build_model
-    from hlpm_lammps.analysis.run import broken_by_type
+    from hlpm_lammps.analysis.bonds import broken_by_type
 
     c = plate("impactor.velocity=[0.0, 0.0, -10.0]", "protocol.duration=1.5e-4")
     out = {e: run_case(c, e, tmp_path / e, progress=False) for e in ENGINES}

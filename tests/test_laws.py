@@ -196,7 +196,7 @@ def test_damaged_lattice_negative_angular_springs_go_unstable_cross_does_not():
     """Negative control: the same damage with the alpha-beta mapping pushed to nu = 0.443 (beta < 0,
     the route tried first) leaves negative stiffness modes at rest; alpha-cross at 0.443 has none."""
     from hlpm_lammps import potentials
-    from hlpm_lammps.model import AngleType
+    from hlpm_lammps.laws import AngleType
     from hlpm_lammps.statics import hessian
 
     base = ("geometry.bodies.0.size=[0.02, 0.017]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")

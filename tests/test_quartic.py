@@ -10,7 +10,6 @@ from hlpm_lammps import potentials
 from hlpm_lammps.analysis.run import analyse
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
-from hlpm_lammps.engines import get_engine
 from hlpm_lammps.engines import lammps as lmp_engine
 from hlpm_lammps.engines import reference as ref_engine
 from hlpm_lammps.io.deck import render

@@ -15,8 +15,8 @@ import numpy as np
 from ..io.dump import first_frame, last_frame, read_series
 from ..rundir import atomic_write_json
 from . import waves
-from .bonds import broken_bond_log, broken_by_type  # noqa: F401  (this module's public names before the split)
-from .energy import energy_balance, external_work  # noqa: F401
+from .bonds import broken_bond_log
+from .energy import energy_balance
 from .results_h5 import write_results
 
 

@@ -54,6 +54,54 @@ def write_deck(model, outdir):
     return text
 
 
+def _targets(model, n_total, chunks):
+    """The steps at which the driver stops: after every check step when it has checks to run
+    (compression, angle limits), else n_total in ``chunks`` pieces for the progress bar."""
+    if model.driver_checks:
+        targets = np.arange(model.break_every, n_total + 1, model.break_every)
+        if targets.size == 0 or targets[-1] != n_total:
+            targets = np.append(targets, n_total)
+        return targets
+    return np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
+
+
+class _DriverChecks:
+    """The compression and angle checks between runs, with their running counts set in the deck's
+    variables (v_ncomp, v_edriver)."""
+
+    def __init__(self, lmp, model):
+        self.lmp, self.model = lmp, model
+        self.n_crushed, self.energy = 0, 0.0
+
+    def __call__(self):
+        """Run both checks; whether the topology changed (the next run must set up again)."""
+        lmp, model = self.lmp, self.model
+        x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3), "length")
+        k, e1 = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0)
+        c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
+        if not (k or c):
+            return False
+        self.n_crushed += k
+        self.energy += e1 + e2
+        lmp.command(f"variable ncomp equal {self.n_crushed}")
+        lmp.command(f"variable edriver equal {deck_number(self.energy, 'energy', model.units)}")
+        return True
+
+
+def _final_state(lmp, model):
+    """(x m, v m/s, intact bonds, angles) of every particle, sorted by id, gathered on every rank."""
+    n = lmp.get_natoms()
+    x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3), "length")
+    v = model.units.to_si(np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3), "velocity")
+    tb = _bonds(lmp)
+    tb = tb[tb[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
+    bonds = np.sort(tb[:, 1:] - 1, axis=1)
+    bonds = bonds[np.lexsort((bonds[:, 1], bonds[:, 0]))]
+    n_angles = int(lmp.extract_global("nangles"))
+    angles = _angles(lmp)[:, 1:] - 1 if n_angles else np.zeros((0, 3), np.int64)
+    return x, v, bonds, angles
+
+
 def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
     """Run the model's deck in outdir; returns the final state.
 
@@ -75,56 +123,30 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
         with _cwd(outdir):
             lmp.command("log log.lammps")
             lmp.commands_string(setup)
-            crush = model.driver_checks
-            if crush:  # stop after every check step: compression and angle checks run here, between runs
-                every = model.break_every
-                targets = np.arange(every, n_total + 1, every)
-                if targets.size == 0 or targets[-1] != n_total:
-                    targets = np.append(targets, n_total)
-            else:
-                targets = np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
+            checks = _DriverChecks(lmp, model) if model.driver_checks else None
             bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0)
             t0 = time.perf_counter()
-            pre, n_crushed, e_driver = "yes", 0, 0.0
-            for target in targets:
+            pre = "yes"
+            for target in _targets(model, n_total, chunks):
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
                 pre = "no"
                 # the checks follow every check step but the last (whose outputs are final)
-                if crush and target % model.break_every == 0 and target != n_total:
-                    x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3), "length")
-                    k, e1 = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0)
-                    c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
-                    if k or c:
-                        n_crushed += k
-                        e_driver += e1 + e2
-                        lmp.command(f"variable ncomp equal {n_crushed}")
-                        lmp.command(f"variable edriver equal {deck_number(e_driver, 'energy', model.units)}")
-                        pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
+                if checks and target % model.break_every == 0 and target != n_total and checks():
+                    pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 if target - bar.n >= max(1, n_total // 100) or target == n_total:
                     bar.update(int(target) - bar.n)
             wall = time.perf_counter() - t0
             bar.close()
-            n = lmp.get_natoms()
-            x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(n, 3), "length")
-            v = model.units.to_si(np.array(lmp.gather_atoms("v", 1, 3), float).reshape(n, 3), "velocity")
-            tb = _bonds(lmp)
-            tb = tb[tb[:, 0] > 0]  # bond_style quartic leaves its broken bonds behind as type 0
-            bonds = np.sort(tb[:, 1:] - 1, axis=1)
-            bonds = bonds[np.lexsort((bonds[:, 1], bonds[:, 0]))]
-            n_angles = int(lmp.extract_global("nangles"))
-            angles = _angles(lmp)[:, 1:] - 1 if n_angles else np.zeros((0, 3), np.int64)
-            lmp.command("undump traj")
-            if model.breaking:
-                lmp.command("undump bonds")
-            lmp.command("unfix series")
-            lmp.command("log none")
+            x, v, bonds, angles = _final_state(lmp, model)
+            for cmd in ["undump traj"] + (["undump bonds"] if model.breaking else []) + ["unfix series", "log none"]:
+                lmp.command(cmd)
     finally:
         lmp.close()
     if rank == 0:
         outputs_to_si(outdir, model.deck_length, series_length_powers(model))
     q = model.n_particles
     imp = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()} if model.impactor is not None else {}
-    return Result("lammps", x[:q], v[:q], bonds, angles, wall, n * n_total / max(wall, 1e-12),
+    return Result("lammps", x[:q], v[:q], bonds, angles, wall, len(x) * n_total / max(wall, 1e-12),
                   mpi_ranks=nprocs, rank=rank, **imp)
 
 
