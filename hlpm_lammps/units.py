@@ -2,7 +2,7 @@
 files LAMMPS writes from them.
 
 Every deck is ``units si`` except that a ``bond_style quartic`` deck measures lengths in
-micrometres (docs/physics.md#quartic).  Masses and times stay SI, so a quantity of dimension
+micrometres (docs/physics.md#quartic-law).  Masses and times stay SI, so a quantity of dimension
 length^p (velocity and force: p = 1, energy: p = 2, stiffness N/m: p = 0, quartic K J/m^4: p = -2)
 is its SI value times ``length ** p`` in the deck.  The data file, the deck, the driver's gathers
 and the output conversion all go through :class:`DeckUnits`, so no value can miss its factor.

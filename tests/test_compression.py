@@ -51,7 +51,7 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
         e = s["v_edriver"][-1]
         assert e >= 0.5 * k * (r0 * EPS_C) ** 2  # it broke past r_c
     else:
-        # velocity Verlet keeps m v^2/2 + k x^2 (1 - omega^2 dt^2 / 4) / 2 to round-off (PHYSICS.md)
+        # velocity Verlet keeps m v^2/2 + k x^2 (1 - omega^2 dt^2 / 4) / 2 to round-off (docs/physics.md#time-integration)
         e = s["c_ekin"] + s["c_epot"] * (1 - k / mass * m.dt**2 / 4)
         assert np.max(np.abs(e - e[0])) < 1e-9 * e[0]
 

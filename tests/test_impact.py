@@ -1,4 +1,4 @@
-"""Rigid impactor coupled to the specimen (paper Section 3.2): contact law, energy, both engines."""
+"""Rigid impactor coupled to the specimen (paper Section 3.2, docs/cases.md#impact-cases): contact law, energy, both engines."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Stiffness mappings, masses and statics against analytic results (PHYSICS.md)."""
+"""Stiffness mappings, masses and statics against analytic results (docs/physics.md#interaction-laws)."""
 
 import itertools
 import math

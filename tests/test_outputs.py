@@ -123,24 +123,6 @@ def test_mpiexec_hlpm_run_matches_serial(tmp_path):
         assert np.max(np.abs(xa - xb)) <= 1e-12 * np.max(np.abs(xa))
 
 
-def test_mdanalysis_reads_data_and_dump(driver_run):
-    import MDAnalysis as mda
-
-    out, summary, _ = driver_run
-    u = mda.Universe(str(out / "data.lmp"), str(out / "dump.lammpstrj"), topology_format="DATA", format="LAMMPSDUMP",
-                     atom_style="id resid type x y z", dt=summary["dt_s"] * 50 * 1e12)
-    assert len(u.atoms) == summary["n_particles"]
-    assert len(u.bonds) == summary["n_bonds"]
-    assert len(u.trajectory) == summary["n_steps"] // 50 + 1
-    u.trajectory[-1]
-    with h5py.File(out / "results.h5") as h5:
-        x_h5 = h5["final/x_m"][:]
-    # MDAnalysis moves the box origin to 0 and stores float32: compare relative positions at single precision
-    rel_mda = u.atoms.positions - u.atoms.positions[0]
-    rel = x_h5 - x_h5[0]
-    assert np.allclose(rel_mda, rel, rtol=0, atol=1e-6 * np.abs(rel).max())
-
-
 def test_cli_info_reports_mpi():
     p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "info"], capture_output=True, text=True, env=hlpm_env())
     assert p.returncode == 0

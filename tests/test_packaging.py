@@ -1,5 +1,6 @@
 """The wheel carries every subpackage: pyproject.toml names them one by one (flat layout)."""
 
+import re
 import tomllib
 from pathlib import Path
 
@@ -10,3 +11,32 @@ def test_every_subpackage_is_listed():
     listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "hlpm_lammps").rglob("__init__.py")}
     assert found <= listed, f"missing from pyproject.toml [tool.setuptools] packages: {sorted(found - listed)}"
+
+
+def _slug(heading):
+    """GitHub's anchor of a Markdown heading."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _sources():
+    for top in ("hlpm_lammps", "cases", "templates", "benchmarks", "tests"):
+        for p in (ROOT / top).rglob("*"):
+            if p.suffix in (".py", ".toml", ".lmp") and "data" not in p.relative_to(ROOT).parts:
+                yield p
+    yield ROOT / "README.md"
+    yield from (ROOT / "docs").glob("*.md")
+
+
+def test_every_cited_document_is_in_the_repo():
+    """Code, cases, tests and docs cite only documents the repo has, at anchors those have."""
+    anchors = {p.name: {_slug(h) for h in re.findall(r"^#+\s+(.*)$", p.read_text(), re.M)}
+               for p in (ROOT / "docs").glob("*.md")}
+    bad = []
+    for path in _sources():
+        text = path.read_text()
+        bad += [f"{path.name}: {m}" for m in re.findall(r"\b(?:DESIGN|PHYSICS|CASES)\.md", text)]
+        for name, anchor in re.findall(r"docs/([\w]+\.md)(?:#([\w\-]+))?", text) + (
+                re.findall(r"\]\(([\w]+\.md)(?:#([\w\-]+))?\)", text) if path.parent.name == "docs" else []):
+            if name not in anchors or anchor and anchor not in anchors[name]:
+                bad.append(f"{path.name}: docs/{name}#{anchor}")
+    assert not bad, bad

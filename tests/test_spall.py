@@ -1,4 +1,4 @@
-"""Spall from flyer-plate impact (paper Section 4.2, CASES.md 2)."""
+"""Spall from flyer-plate impact (paper Section 4.2, docs/cases.md#spall-from-flyer-plate-impact)."""
 
 import pytest
 

@@ -1,4 +1,4 @@
-"""Wave propagation (paper Section 4.1, CASES.md 1) against lattice and continuum theory."""
+"""Wave propagation (paper Section 4.1, docs/cases.md#wave-propagation) against lattice and continuum theory."""
 
 import math
 
@@ -52,7 +52,7 @@ def test_1d_step_load_particle_velocity(runs):
 
 
 def test_kinematic_amplitude_grows_after_reflection(runs):
-    """Kinematic load (paper Fig. 16): the driven end keeps pushing, so the L/2 displacement grows
+    """Kinematic load (paper Fig. 16, docs/cases.md#wave-propagation): the driven end keeps pushing, so the L/2 displacement grows
     after each reflection at the fixed end."""
     _, d = runs["wave_1d_kinematic"]
     with h5py.File(d / "results.h5") as h5:

@@ -19,7 +19,7 @@ def _name(v):
 
 
 class Case(Spec):
-    """A validated case (see DESIGN.md "Case file"); every number SI (m, kg, s, Pa, m/s)."""
+    """A validated case (docs/case_schema.md); every number SI (m, kg, s, Pa, m/s)."""
 
     MISSING = {"name": "case.name is required (a non-empty string)",
                **{key: f"[{key}] table is required" for key in ("material", "lattice", "protocol")},

@@ -31,7 +31,7 @@ class _Angular(Law):
 
 @dataclass(frozen=True)
 class AlphaBeta(_Angular):
-    """Axial k and angular beta (docs/physics.md#alpha-beta); nu in (-1, 1/3] (plane stress)."""
+    """Axial k and angular beta (docs/physics.md#alpha-beta-law); nu in (-1, 1/3] (plane stress)."""
 
     name = "alpha_beta"
     nu: float = 0.0
@@ -59,7 +59,7 @@ class AlphaBeta(_Angular):
 
 @dataclass(frozen=True)
 class AlphaCross(_Angular):
-    """Axial k and stretch-stretch K_ss (docs/physics.md#alpha-cross); nu above 1/3 (plane stress)."""
+    """Axial k and stretch-stretch K_ss (docs/physics.md#alpha-cross-law); nu above 1/3 (plane stress)."""
 
     name = "alpha_cross"
 

@@ -10,7 +10,7 @@ from .base import Law
 
 @dataclass(frozen=True)
 class Alpha(Law):
-    """Axial springs on the lattice's own shells; the lattice carries one nu (docs/physics.md#alpha)."""
+    """Axial springs on the lattice's own shells; the lattice carries one nu (docs/physics.md#alpha-law)."""
 
     name = "alpha"
 

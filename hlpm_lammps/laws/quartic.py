@@ -1,5 +1,5 @@
 """``bond_style quartic``: a polynomial bond that breaks itself at Rc = r0 (1 + eps_max);
-docs/physics.md#quartic."""
+docs/physics.md#quartic-law."""
 
 from dataclasses import dataclass
 from typing import ClassVar

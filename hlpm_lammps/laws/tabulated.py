@@ -1,5 +1,5 @@
 """Tabulated axial laws run through ``bond_style table linear N``: lj (F = -G/r^p + H/r^q) and
-table (a piecewise-linear force-strain curve); docs/physics.md#tabulated-laws."""
+table (a piecewise-linear force-strain curve); docs/physics.md#lennard-jones-law and docs/physics.md#table-law."""
 
 from dataclasses import dataclass
 
