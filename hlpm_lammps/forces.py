@@ -8,7 +8,6 @@ reference integrator, the statics/calibration and the numerical stability limit.
 
 import numpy as np
 
-from .potentials import quartic_energy_force
 
 
 def _scatter(n, idx, w):
@@ -44,8 +43,7 @@ class BondForces:
         self.types = model.bond_types
         self.K = np.array([bt.k / 2.0 for bt in self.types])[self.btype]
         self.r0 = np.array([bt.r0 for bt in self.types])[self.btype]
-        self.tabulated = any(bt.table is not None for bt in self.types)
-        self.quartic = any(bt.quartic is not None for bt in self.types)
+        self.harmonic = all(bt.table is None and bt.quartic is None for bt in self.types)
         self._index()
 
     def _index(self):
@@ -55,18 +53,14 @@ class BondForces:
     def _law(self, r, btype, K, r0):
         """Per-bond energy (J) and fbond = F / r (N/m) of bonds of lengths r (m), LAMMPS' formulas
         (harmonic: E = K dr^2, fbond = -2 K dr / r; table: fbond = mdu / r)."""
-        if not self.tabulated and not self.quartic:
+        if self.harmonic:  # all bonds at once (the per-type path computes the same formula)
             dr = r - r0
             rk = K * dr
             return rk * dr, -2.0 * rk / r
         u, fbond = np.empty_like(r), np.empty_like(r)
         for t, bt in enumerate(self.types):
             sel = btype == t
-            if bt.quartic is not None:
-                u[sel], fbond[sel] = quartic_energy_force(bt.quartic, r[sel])
-            else:
-                u[sel], mdu = bt.table.lookup(r[sel])
-                fbond[sel] = mdu / r[sel]
+            u[sel], fbond[sel] = bt.energy_fbond(r[sel])
         return u, fbond
 
     def compute(self, x, f):

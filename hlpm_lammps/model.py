@@ -105,11 +105,6 @@ class Model(Structure):
     info: dict = field(default_factory=dict)
 
     @property
-    def quartic(self):
-        """Whether the bonds are ``bond_style quartic``."""
-        return self.law.quartic
-
-    @property
     def deck_length(self):
         """LAMMPS length units per metre in data.lmp and in.lmp: 1 (SI), micrometres for quartic."""
         return self.units.length

@@ -13,8 +13,11 @@ import numpy as np
 
 from ..io.dump import first_frame, last_frame
 
-C_BAR = math.sqrt(3.0e9 / 1140.0)
-C_L_PS = math.sqrt(3.0e9 / (1140.0 * (1 - 1 / 9)))
+def _wave_speeds(case):
+    """(bar speed sqrt(E/rho), plane-stress c_L sqrt(E / (rho (1 - nu^2)))) of the run's material, m/s."""
+    mat = case["material"]
+    c_bar = math.sqrt(mat["E"] / mat["rho"])
+    return c_bar, c_bar / math.sqrt(1.0 - mat["nu"] ** 2)
 
 
 def _row(name, value, paper, check, ok):
@@ -64,14 +67,15 @@ def rows_for(rundir, summary, case, info):
     name = summary["case"]
     r0 = info["r0_m"]
     rows = []
+    if name.startswith("wave_"):
+        c_bar, c_l = _wave_speeds(case)
+        c = m.get("wave_speed_m_s")
     if name.startswith("wave_1d"):
-        c = m.get("wave_speed_m_s")
-        rows.append(_row("wave_speed_m_s", c, "1455 (theory quoted 1622)", "within 2 % of sqrt(E/rho) = 1622",
-                         c is not None and abs(c / C_BAR - 1) < 0.02))
+        rows.append(_row("wave_speed_m_s", c, "1455 (theory quoted 1622)", f"within 2 % of sqrt(E/rho) = {c_bar:.0f}",
+                         c is not None and abs(c / c_bar - 1) < 0.02))
     elif name.startswith("wave_2d"):
-        c = m.get("wave_speed_m_s")
-        rows.append(_row("wave_speed_m_s", c, "2133 (theory quoted 1986)", "between 1622 and plane-stress c_L 1720.6",
-                         c is not None and 0.99 * C_BAR <= c <= C_L_PS))
+        rows.append(_row("wave_speed_m_s", c, "2133 (theory quoted 1986)",
+                         f"between {c_bar:.0f} and plane-stress c_L {c_l:.1f}", c is not None and 0.99 * c_bar <= c <= c_l))
     elif name.startswith("spall"):
         d = m.get("spall_depth_m")
         rows.append(_row("spall_depth_m", d, "= flyer thickness 0.0020", "0.0020 +- 2 r0",

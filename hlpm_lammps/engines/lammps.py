@@ -17,7 +17,7 @@ import numpy as np
 from .base import Result
 from .. import _mpi
 from ..io.columns import series_length_powers
-from ..io.deck import render, split_run, tabulated, write_tables
+from ..io.deck import render, split_run
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -48,8 +48,8 @@ def new_lammps(log=None, screen=False):
 def write_deck(model, outdir):
     """in.lmp (and bonds.table for tabulated laws) into outdir; returns the deck text."""
     text = render(model)
-    if tabulated(model):
-        write_tables(model, Path(outdir) / TABLE_FILE)
+    if model.law.tabulated:
+        model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
     (Path(outdir) / "in.lmp").write_text(text)
     return text
 

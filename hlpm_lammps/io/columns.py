@@ -81,7 +81,7 @@ def broken_column(model):
     if not model.breaking:
         name = "v_nobreak"
     else:
-        single = len(model.bond_types) == 1 and not model.compressive_failure and not model.quartic
+        single = len(model.bond_types) == 1 and not model.compressive_failure and model.law.break_lines(model) is None
         name = "f_brk[2]" if single else "v_nbroken"
     return Column(name, "count", "bonds broken so far")
 

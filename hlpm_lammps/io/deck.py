@@ -11,7 +11,6 @@ from string import Template
 import numpy as np
 
 from .. import __version__
-from ..errors import CaseError
 from ..units import deck_number
 from .columns import broken_column, impactor_columns, probe_columns, series_names
 
@@ -40,15 +39,6 @@ def group_commands(name, index, per_line=40):
     return [f"group           {name} id {' '.join(tokens[i:i + per_line])}" for i in range(0, len(tokens), per_line)]
 
 
-def tabulated(model):
-    return model.law.tabulated
-
-
-def write_tables(model, path):
-    """bonds.table for ``bond_style table`` (one section BOND<t> per bond type)."""
-    model.law.write_tables(path, model.name)
-
-
 def no_slip(model):
     return model.impactor is not None and model.impactor.gamma_t > 0.0
 
@@ -59,7 +49,7 @@ def _pair_lines(model):
     its tangential drag as ``dpd/ext/tstat`` at zero temperature on the 1-2 pair (hybrid/overlay)."""
     lines = []
     rigid = model.rigid
-    if model.contact is None and not rigid and not model.quartic:
+    if model.contact is None and not rigid and not model.law.needs_pair_style:
         return lines
     u = model.units  # pair K (energy / length^2) is the same in any length unit; cut-offs scale
     L = lambda v: deck_number(v, "length", u)  # noqa: E731
@@ -83,10 +73,7 @@ def _pair_lines(model):
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {deck_number(model.impactor.gamma_t, 'damping', u)} 0.0 0.0 {L(model.impactor.r_cut)}")
     if model.contact is None:
         lines.append("neigh_modify    exclude type 1 1")
-    if model.quartic:  # bond_style quartic's requirement; each intact bond subtracts its pair's pair term
-        lines.append("special_bonds   lj 1 1 1")
-    else:
-        lines.append("special_bonds   lj 0 1 1")
+    lines.append(f"special_bonds   lj {model.law.special_lj}")
     return lines
 
 
@@ -179,15 +166,11 @@ def _load_commands(model):
 
 
 def _break_commands(model):
-    """fix bond/break per bond type (quartic: a count of the bonds left), the driver's variables."""
+    """fix bond/break per bond type (or the law's own breaking lines), the driver's variables."""
+    breaks = model.law.break_lines(model)
+    if breaks is not None:
+        return breaks
     breaks = []
-    if model.quartic and not model.breaking:
-        raise CaseError("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past Rc "
-                        "whatever the case says; set interaction.breaking = true to run it in LAMMPS")
-    if model.breaking and model.quartic:
-        return ["# bond_style quartic breaks a bond itself (type 0) once r > Rc: count the bonds left",
-                "compute         nbsum all reduce sum c_nb",
-                f"variable        nbroken equal round(({2 * model.n_bonds}-c_nbsum)/2)"]
     if not model.breaking:
         return ["variable        nobreak equal 0"]
     for t, bt in enumerate(model.bond_types):
@@ -213,7 +196,7 @@ def _break_commands(model):
 
 def _neigh_style(model):
     """Rigid particles are far bigger than r0; a quartic chain's pair list lives in a box one r0 wide."""
-    if model.rigid or (model.quartic and model.kind == "chain"):
+    if model.rigid or (model.law.needs_pair_style and model.kind == "chain"):
         return "nsq" if model.n_particles < NSQ_MAX_PARTICLES else "multi"
     return "bin"
 

@@ -23,6 +23,18 @@ class BondType:
     r_compress: float | None = None  # m, None: no compressive failure
     quartic: tuple | None = None  # bond_style quartic (K J/m^4, B1 m, B2 m, Rc m, U0 J): breaks itself at Rc
 
+    def energy_fbond(self, r):
+        """(energy J, fbond = F / r N/m, > 0 repulsive) of bonds of this type at lengths r (m),
+        LAMMPS' formulas: harmonic E = K dr^2, fbond = -2 K dr / r (K = k / 2); table
+        fbond = mdu / r; the quartic polynomial."""
+        if self.quartic is not None:
+            return potentials.quartic_energy_force(self.quartic, r)
+        if self.table is not None:
+            u, mdu = self.table.lookup(r)
+            return u, mdu / r
+        rk = self.k / 2.0 * (r - self.r0)
+        return rk * (r - self.r0), -2.0 * rk / r
+
     def energy(self, r):
         """Energy (J) of bonds of this type at lengths r (m): the deck's bond_style formula
         (harmonic k/2 (r - r0)^2, the table's U(r), the quartic polynomial)."""
@@ -90,6 +102,12 @@ class Law:
                      for k, s, tab, qc in zip(ks, shells, tables, quartic))
 
     deck_length: ClassVar[float] = 1.0  # deck length units per metre (SI decks)
+    needs_pair_style: ClassVar[bool] = False  # the bond style needs a pair style even without contact
+    special_lj: ClassVar[str] = "0 1 1"  # special_bonds lj: bonded pairs feel no contact pair term
+
+    def break_lines(self, model):
+        """The deck's bond-breaking lines when the law breaks bonds itself, else None (fix bond/break)."""
+        return None
 
     def omega_max(self, mass, structure=None):
         """Highest angular frequency (rad/s) of the lattice (structure: the assembled specimen,
@@ -113,7 +131,3 @@ class Law:
     @property
     def tabulated(self):
         return any(bt.table is not None for bt in self.bond_types)
-
-    @property
-    def quartic(self):
-        return any(bt.quartic is not None for bt in self.bond_types)

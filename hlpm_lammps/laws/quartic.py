@@ -6,6 +6,7 @@ from typing import ClassVar
 
 from .. import lattice as lat
 from .. import potentials
+from ..errors import CaseError
 from ..units import deck_number
 from .base import Law
 
@@ -16,7 +17,17 @@ QUARTIC_DECK_LENGTH = 1.0e6  # quartic decks measure lengths in micrometres (its
 class Quartic(Law):
     name = "quartic"
     deck_length: ClassVar[float] = QUARTIC_DECK_LENGTH
+    needs_pair_style: ClassVar[bool] = True  # LAMMPS' bond_style quartic requires one
+    special_lj: ClassVar[str] = "1 1 1"  # its requirement: each intact bond subtracts its pair's pair term
     dt_compression: float = 0.05
+
+    def break_lines(self, model):
+        if not model.breaking:
+            raise CaseError("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past "
+                            "Rc whatever the case says; set interaction.breaking = true to run it in LAMMPS")
+        return ["# bond_style quartic breaks a bond itself (type 0) once r > Rc: count the bonds left",
+                "compute         nbsum all reduce sum c_nb",
+                f"variable        nbroken equal round(({2 * model.n_bonds}-c_nbsum)/2)"]
 
     @classmethod
     def from_case(cls, material, lattice, interaction, eps):
