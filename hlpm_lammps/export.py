@@ -5,6 +5,7 @@ Per-particle identity comes from data.lmp (``mol`` = body + 1; the rigid impacto
 metres and m/s, sorted by id); the time step from model.json's ``dt_s``.
 """
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,15 @@ RUN_FILES = ("model.json", "data.lmp", "dump.lammpstrj")
 
 class NotARun(CaseError):
     """A folder that holds no run directory (caught by the CLI: exit 2)."""
+
+
+def ASE_PARALLEL_WORLD_HOOK():  # noqa: N802 (the name ASE looks up)
+    """ASE's MPI world: none.  Exports run serially; without a hook ASE would build its legacy
+    mpi4py world (and warn) because the LAMMPS module has imported mpi4py."""
+    return None
+
+
+os.environ.setdefault("ASE_PARALLEL_WORLD_HOOK", __name__)  # before any import of ase (ASE: never override one set)
 
 
 def _run(rundir):

@@ -138,13 +138,22 @@ def test_schema_command():
             assert "default" not in prop or prop["default"] is not None, f"{name}.{key}"
 
 
-def test_schema_validates_shipped_case():
-    jsonschema = pytest.importorskip("jsonschema")  # not a dependency: runs where it happens to be installed
+def test_schema_validates_shipped_cases_and_refuses_bad_ones():
+    """What an editor does with `hlpm schema`: every shipped case passes, typical mistakes do not."""
+    import jsonschema
+
     from hlpm_lammps.case import json_schema
 
+    validator = jsonschema.Draft202012Validator(json_schema())
     for name in CASES:
         with open(case_path(name), "rb") as fh:
-            jsonschema.validate(tomllib.load(fh), json_schema())
+            validator.validate(tomllib.load(fh))
+    with open(case_path("wave_2d_dynamic"), "rb") as fh:
+        good = tomllib.load(fh)
+    for table, key, value in (("material", "nu", 0.7), ("lattice", "thicknes", 1e-3), ("lattice", "kind", "hexagonal"),
+                              ("protocol", "n_steps", 0)):
+        bad = {**good, table: {**good[table], key: value}}
+        assert not validator.is_valid(bad), (table, key, value)
 
 
 MOVED = [  # checks the model builder made, now made when the case is read
