@@ -91,8 +91,6 @@ def resolve_loads(case, points, body=None):
             loads.append(Load("fixed", spec.name, idx, velocity=np.zeros(3), dofs=spec.dofs))
         else:
             v = np.asarray(spec.velocity, float)
-            if case.lattice.dimension == 2 and v[2] != 0:
-                raise CaseError(f"{label}.velocity: a 2D model has no z velocity")
             loads.append(Load(spec.kind, spec.name, idx, velocity=v, dofs=spec.dofs))
     return loads
 

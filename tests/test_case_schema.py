@@ -176,6 +176,15 @@ MOVED = [  # checks the model builder made, now made when the case is read
      r"^impactor\.shape = 'flat': the impact axis \[0\.0, 0\.271138, -0\.96254\] .* must lie along x, y or z$"),
     ("vinylester_punch_shear", ("lattice.kind='chain'", "loads=[]", "geometry.bodies.0.size=[0.1]"),
      r"^impactor\.shape = 'flat' is a 3D punch; lattice\.kind = 'chain' is 2D"),
+    ("wave_2d_dynamic", ("material.nu=0.21",),
+     r"^material\.nu = 0\.21: the alpha model on a triangular lattice in plane stress has nu = 0\.3333 only"),
+    ("wave_2d_dynamic", ("interaction.law='alpha_beta'", "material.nu=0.4"),
+     r"^material\.nu = 0\.4: the alpha-beta model in plane stress covers nu in \(-1, 0\.3333\]; for larger nu"),
+    ("wave_2d_dynamic", ("interaction.law='alpha_cross'", "lattice.plane='strain'", "material.nu=0.45"),
+     r"^material\.nu = 0\.45: the alpha-cross model in plane strain covers nu in \[0\.25, 0\.4375\)"),
+    ("vinylester_punch_shear", ("interaction.law='alpha_beta'",),
+     r"^interaction\.law = 'alpha_beta' needs lattice\.kind = 'triangular', not 'cubic_fd'$"),
+    ("wave_2d_kinematic", ("loads.0.velocity=[60.0, 0.0, 1.0]",), r"^loads\.0\.velocity: a 2D model has no z velocity$"),
 ]
 
 

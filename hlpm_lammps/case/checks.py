@@ -82,5 +82,28 @@ def flat_punch(case):
              f"axis {axis.round(6).tolist()} (gravity's direction; the punch face is normal to it)")
 
 
-#: in the order the model builder met them
-CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, flat_punch)
+def law_mapping(case):
+    """The law maps this material onto this lattice: nu inside the law's range, a lattice it is
+    defined on (the mapping's own CaseError, now at load time; laws/ and potentials.py)."""
+    from ..errors import CaseError
+    from ..laws import make_law
+
+    material = case.material.material()
+    try:
+        make_law(material, case.lattice, case.interaction, material.failure_strain if case.interaction.breaking else None)
+    except CaseError as exc:  # the mapping's own one-line message, through the schema's error path
+        fail(str(exc).replace("{", "{{").replace("}", "}}"))
+
+
+def planar_velocities(case):
+    """A 2D model moves in its plane: no z velocity in a load."""
+    if case.lattice.dimension != 2:
+        return
+    for i, load in enumerate(case.loads):
+        if load.velocity is not None and load.velocity[2] != 0:
+            fail(f"loads.{i}.velocity: a 2D model has no z velocity")
+
+
+#: in the order the model builder met them (the mapping after the checks its sampling relies on)
+CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
+          planar_velocities)
