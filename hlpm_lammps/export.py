@@ -1,7 +1,7 @@
 """A run directory as ASE Atoms, extended XYZ (OVITO) and an MDAnalysis Universe, in SI units.
 
-Per-particle identity comes from data.lmp (``mol`` = body + 1; the rigid impactor and supports have
-``mol`` 0 and atom types >= 2); the trajectory from dump.lammpstrj (``id type x y z vx vy vz v_fd``,
+Per-particle identity comes from data.lmp (atom types: 1 the specimen, >= 2 the rigid impactor and
+supports) and model.json (bodies, rigid ids); the trajectory from dump.lammpstrj (``id type x y z vx vy vz v_fd``,
 metres and m/s, sorted by id); the time step from model.json's ``dt_s``.
 """
 
@@ -63,14 +63,18 @@ def _frames(rundir):
     return out
 
 
-def _identity(rundir):
-    """(type, body) per atom, sorted by id, from data.lmp through ASE's lammps-data reader;
-    body = mol - 1, i.e. -1 for the rigid impactor and supports."""
+def _identity(rundir, info):
+    """(type, body) per atom, sorted by id: the type from data.lmp through ASE's lammps-data
+    reader, the body as results.h5's final/body (the specimen body's index, -1 the impactor, -2 a
+    support)."""
     import ase.io
+
+    from .analysis.results_h5 import body_index
 
     data = ase.io.read(Path(rundir) / "data.lmp", format="lammps-data", atom_style="angle", units="si",
                        sort_by_id=True)
-    return np.asarray(data.arrays["type"], int), np.asarray(data.arrays["mol-id"], int) - 1
+    atype = np.asarray(data.arrays["type"], int)
+    return atype, body_index(np.arange(1, len(atype) + 1), info)
 
 
 def to_atoms(rundir):
@@ -79,8 +83,8 @@ def to_atoms(rundir):
     - ``positions``: metres, exactly as dumped (float64).
     - arrays: ``velocity_m_s`` (n, 3) m/s as dumped (not ``set_velocities``, whose unit is ASE's
       Angstrom/(Angstrom sqrt(u/eV))), ``fracture_density`` (the dump's ``v_fd``), ``type`` (LAMMPS
-      atom type: 1 lattice, 2.. the rigid impactor then supports), ``body`` (body index, the data
-      file's mol - 1; -1 for a rigid impactor/support), ``rigid`` (bool, True for those),
+      atom type: 1 lattice, 2.. the rigid impactor then supports), ``body`` (the specimen body's index in
+      model.json's bodies; -1 the impactor, -2 a support, as results.h5's final/body), ``rigid`` (bool, True for those),
       ``id`` (LAMMPS atom id).
     - info: ``step``, ``time_s`` (step x model.json dt_s), ``units``, ``box_lo_m`` (the dump's
       shrink-wrapped box corner; ``cell`` is the box's edge lengths).
@@ -91,7 +95,7 @@ def to_atoms(rundir):
 
     rundir, info = _run(rundir)
     dt = float(info["dt_s"])
-    atype, body = _identity(rundir)
+    atype, body = _identity(rundir, info)
     pbc = (False, False, info["dimension"] == 2)
     frames = []
     for step, box, x, v, fd, dtype in _frames(rundir):

@@ -56,6 +56,7 @@ def select(points, where, r0, name):
 
 
 def face_cell_area(kind, lattice, face):
+    """A face particle's share of the face (m^2); lattice: anything with r0, thickness and area."""
     r0 = lattice.r0
     axis = FACE_AXIS[face][0]
     if kind == "chain":

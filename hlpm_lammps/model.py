@@ -32,6 +32,8 @@ class Structure:
     kind: str  # lattice kind
     dimension: int
     r0: float  # m
+    thickness: float | None  # m, a 2D lattice's out-of-plane thickness
+    area: float | None  # m^2, a chain's cross-section
     positions: np.ndarray  # (n, 3) m
     mass: float  # kg, the same for every particle
     body: np.ndarray  # (n,) body index
@@ -182,7 +184,8 @@ def build_model(case):
     angle_type, angle_types = _angle_types(case, law, positions, angles)
     k = law.ks[0]
     impactor = None if case.impactor is None else make_impactor(case.impactor, k, spec.r0, positions)
-    structure = Structure(kind=spec.kind, dimension=spec.dimension, r0=spec.r0, positions=positions, mass=mass,
+    structure = Structure(kind=spec.kind, dimension=spec.dimension, r0=spec.r0, thickness=spec.thickness,
+                          area=spec.area, positions=positions, mass=mass,
                           body=body, bonds=bonds, bond_type=bond_type, bond_types=law.bond_types, angles=angles,
                           angle_type=angle_type, angle_types=angle_types,
                           contact=ContactLaw(inter.contact_stiffness * k, spec.r0) if inter.contact else None,

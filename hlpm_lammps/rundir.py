@@ -15,6 +15,7 @@ import numpy as np
 
 from .case import CaseError, dumps_toml
 from .io.columns import probe_columns, series_columns, series_length_powers
+from .io.dump import SI_MARKER
 
 
 def atomic_write_text(path, text):
@@ -50,6 +51,13 @@ def check_outdir(outdir, case):
     return text
 
 
+# a previous run's files in a refreshed run directory (the SI marker too: a rescaled deck's
+# outputs left unconverted otherwise)
+STALE = ("summary.json", "results.h5", "series.dat", "dump.lammpstrj", "bonds.dump", "broken_bonds.dat", "engine.json",
+         "data.lmp", "in.lmp", "log.lammps", "bonds.table", SI_MARKER, "fracture_density.png", "load_time.png",
+         "load_deflection.png")
+
+
 def prepare(outdir, model):
     """Create/refresh the run directory: case.toml, model.json; drop stale results.
 
@@ -57,7 +65,7 @@ def prepare(outdir, model):
     outdir = Path(outdir)
     text = check_outdir(outdir, model.case)
     outdir.mkdir(parents=True, exist_ok=True)
-    for stale in ("summary.json", "results.h5", "series.dat", "dump.lammpstrj", "bonds.dump", "broken_bonds.dat", "engine.json", "data.lmp", "in.lmp", "log.lammps"):
+    for stale in STALE:
         p = outdir / stale
         if p.exists():
             p.unlink()

@@ -21,9 +21,11 @@ def run_case(case, engine="lammps", outdir=None, progress=True):
     if engine == "reference" and size > 1:
         raise CaseError("--engine reference runs serially; launch it without mpiexec")
     model = build_model(case)
+    eng = get_engine(engine)
+    eng.check(model)
     if rank == 0:
         prepare(outdir, model)
-    result = get_engine(engine).run(model, outdir, progress=progress)
+    result = eng.run(model, outdir, progress=progress)
     if result.rank != 0:
         _mpi.barrier()
         return None, result
@@ -49,6 +51,7 @@ def write_deck(case, outdir):
     from .io.lammps_data import write_data
 
     model = build_model(case)
+    get_engine("lammps").check(model)
     outdir = Path(outdir)
     prepare(outdir, model)
     write_data(model, outdir / "data.lmp", model.units)

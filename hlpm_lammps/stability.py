@@ -13,5 +13,6 @@ def numerical_omega_max(structure):
     from .statics import hessian
 
     K, _ = hessian(structure)
-    lam = spla.eigsh(K, k=1, which="LA", return_eigenvectors=False, tol=1e-10)[0]
+    # a fixed start vector: eigsh's default is random, and dt would change in its last digits run to run
+    lam = spla.eigsh(K, k=1, which="LA", return_eigenvectors=False, tol=1e-10, v0=np.ones(K.shape[0]))[0]
     return float(np.sqrt(lam / structure.mass))

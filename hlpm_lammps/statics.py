@@ -93,7 +93,7 @@ def tension_test(model, stress=1.0e6, region=(0.25, 0.75)):
     left = select(x, "left", r0, "tension.left")
     right = select(x, "right", r0, "tension.right")
     f = np.zeros((n, d))
-    f[right, 0] = stress * face_cell_area(model.case.lattice.kind, model.case.lattice, "right")
+    f[right, 0] = stress * face_cell_area(model.kind, model, "right")
     fixed = np.zeros((n, d), bool)
     fixed[left, 0] = True
     anchor = left[np.argmin(np.linalg.norm(x[left] - x[left].min(axis=0), axis=1))]

@@ -43,10 +43,10 @@ def perturbed(m, scale=0.01, seed=7):
     import numpy as np
 
     rng = np.random.default_rng(seed)
-    d = scale * m.case.lattice.r0 * rng.standard_normal(m.positions.shape)
+    d = scale * m.r0 * rng.standard_normal(m.positions.shape)
     if m.dimension == 2:
         d[:, 2] = 0
-    if m.case.lattice.kind == "chain":
+    if m.kind == "chain":
         d[:, 1] = 0
     return dataclasses.replace(m, positions=m.positions + d)
 

@@ -24,6 +24,7 @@ BAD = [
     (("lattice.kind='hexagonal'",), r"lattice\.kind = 'hexagonal': must be one of chain, triangular, cubic_fd"),
     (("protocol.dt_safety=1.2",), r"protocol\.dt_safety = 1\.2: must be in \(0, 1\)"),
     (("loads.0.where='lefft'",), r"loads\.0\.where = 'lefft': must be one of .* \(did you mean 'left'\?\)"),
+    (("name.x=1",), r"^--set name\.x: 'name' is a value \('wave_2d_dynamic'\), not a table or an array$"),
 ]
 
 

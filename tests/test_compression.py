@@ -37,7 +37,7 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
     k (r0 eps_c)^2 (1 - omega^2 dt^2 / 4) / 2).  On LAMMPS the driver counts the energy of the
     crushed bond exactly: the same as the reference's."""
     m0 = _pair(1.0)
-    k, mass, r0 = m0.bond_types[0].k, m0.mass, m0.case.lattice.r0
+    k, mass, r0 = m0.bond_types[0].k, m0.mass, m0.r0
     v0 = factor * r0 * EPS_C / math.sqrt(mass / k)
     m = _pair(v0)
     res = get_engine(engine).run(m, tmp_path, progress=False)

@@ -105,7 +105,7 @@ class TestEngineContract:
         names = {"case.toml", "model.json", "data.lmp", "series.dat", "dump.lammpstrj", "engine.json",
                  "results.h5", "summary.json"}
         if run.engine == "lammps":
-            names |= {"in.lmp", "log.lammps"} | ({"bonds.dump"} if model.case.interaction.breaking else set())
+            names |= {"in.lmp", "log.lammps"} | ({"bonds.dump"} if model.breaking else set())
         else:
             names |= {"broken_bonds.dat"}
         missing = {n for n in names if not (run.outdir / n).is_file()}
@@ -128,14 +128,14 @@ class TestEngineContract:
 
     def test_series_rows_and_time(self, run, model):
         s = read_series(run.outdir / "series.dat")
-        every = model.case.outputs.series_every
+        every = model.series_every
         assert model.n_steps % every == 0
         np.testing.assert_array_equal(s["TimeStep"], np.arange(0, model.n_steps + 1, every))
         np.testing.assert_allclose(s["v_t"], s["TimeStep"] * model.dt, rtol=1e-12, atol=0)
 
     def test_dump_frames(self, run, model):
         """n_steps / dump_every + 1 frames of every particle (rigid ones last), sorted by id, SI."""
-        every = model.case.outputs.dump_every
+        every = model.dump_every
         frames = list(iter_dump(run.outdir / "dump.lammpstrj"))
         assert [f[0] for f in frames] == list(range(0, model.n_steps + 1, every))
         n_all = model.n_particles + len(model.rigid)
@@ -165,7 +165,7 @@ class TestEngineContract:
         """Final positions near the model's box (m): within a few r0, plus the impactor's travel
         for the fragments it throws; the same in results.h5.  Velocities in m/s (within a few
         times the fastest load or launch speed: 52.9 m/s particle velocity, 20 m/s, 40 m/s)."""
-        r, r0 = run.result, model.case.lattice.r0
+        r, r0 = run.result, model.r0
         info = json.loads((run.outdir / "model.json").read_text())
         lo, hi = np.array(info["bbox_m"])
         travel = 0.0 if model.impactor is None else np.linalg.norm(model.impactor.velocity) * model.n_steps * model.dt
@@ -189,7 +189,7 @@ class TestEngineContract:
         assert set(s["energy"]) == set(ENERGY_TYPES)
         for key, t in ENERGY_TYPES.items():
             assert isinstance(s["energy"][key], t), key
-        assert (s["case"], s["engine"]) == (model.case.name, run.engine)
+        assert (s["case"], s["engine"]) == (model.name, run.engine)
         assert (s["n_particles"], s["n_bonds"], s["n_angles"], s["n_steps"]) == (
             model.n_particles, model.n_bonds, model.n_angles, model.n_steps)
         assert s["dt_s"] == model.dt and s["dt_stable_s"] == model.dt_stable
@@ -211,7 +211,7 @@ class TestEngineContract:
         for k in ("series/step", "series/bonds_broken", "broken_bonds", "final/id", "final/body"):
             assert seen[k][1] == np.int64, k
         assert seen["final/rigid"][1] == bool
-        rows = model.n_steps // model.case.outputs.series_every + 1
+        rows = model.n_steps // model.series_every + 1
         for k in ("series/step", "series/time_s", "series/kinetic_J", "series/potential_J", "series/work_of_loads_J",
                   "series/bonds_broken", "series/released_by_breaks_J"):
             assert seen[k][2] == (rows,), k
@@ -242,13 +242,13 @@ class TestCrossEngine:
     def test_final_state_and_broken_bonds(self, runs, name):
         ref, lmp = runs("reference", name), runs("lammps", name)
         m = ref.model
-        assert np.max(np.abs(ref.result.positions - m.positions)) > 1e-3 * m.case.lattice.r0  # it moved
+        assert np.max(np.abs(ref.result.positions - m.positions)) > 1e-3 * m.r0  # it moved
         out = compare_results(m.positions, {"reference": ref.result, "lammps": lmp.result},
                               {"reference": ref.summary, "lammps": lmp.summary})
         assert out["displacement_diff_rel"] <= DISPLACEMENT_LIMIT
         assert out["broken_sets_identical"] and out["ok"]
         assert out["bonds_broken"]["reference"] == out["bonds_broken"]["lammps"]
-        assert (out["bonds_broken"]["reference"] > 0) == m.case.interaction.breaking
+        assert (out["bonds_broken"]["reference"] > 0) == m.breaking
         vscale = np.max(np.abs(ref.result.velocities))  # velocities: 1e-8 of the fastest, as test_cross_engine's
         assert np.max(np.abs(lmp.result.velocities - ref.result.velocities)) <= 1e-8 * vscale
         if m.impactor is not None:

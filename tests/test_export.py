@@ -61,7 +61,9 @@ def test_extxyz_reads_back_with_ase(beam_run, tmp_path):
         assert np.allclose(atoms.arrays["fracture_density"], cols["v_fd"], rtol=1e-12, atol=0)
         assert np.array_equal(atoms.arrays["type"], cols["type"].astype(int))
         assert np.array_equal(atoms.arrays["rigid"], rigid)
-        assert np.all(atoms.arrays["body"][rigid] == -1) and np.all(atoms.arrays["body"][~rigid] == 0)
+        body = atoms.arrays["body"]
+        assert body[info["impactor"]["id"] - 1] == -1 and all(body[sp["id"] - 1] == -2 for sp in info["supports"])
+        assert np.all(body[~rigid] == 0)  # one specimen body
         assert atoms.info["step"] == step
         assert atoms.info["time_s"] == pytest.approx(step * info["dt_s"], rel=1e-15)
         assert tuple(atoms.pbc) == (False, False, True)  # 2D: the deck's boundary s s p

@@ -227,7 +227,7 @@ def test_flat_punch_contact_law(where, position, normal, d, tmp_path):
 
     m = _punch_probe(position)
     imp = m.impactor
-    assert imp.shape == "flat" and imp.r_cut == pytest.approx(0.0005 + 0.5 * m.case.lattice.r0)
+    assert imp.shape == "flat" and imp.r_cut == pytest.approx(0.0005 + 0.5 * m.r0)
     expect = imp.k * (imp.r_cut - d) * np.asarray(normal)
     fr = reference.initial_forces(m)
     fl = lammps.initial_forces(m, tmp_path)

@@ -39,7 +39,7 @@ def test_shadow_energy_invariant(engine, tmp_path):
     # round-off: the stretch r - r0 is a difference of numbers ~r0, so each force carries a relative
     # error ~eps r0 / A (A the amplitude); summed over the steps at worst linearly
     amp = np.max(np.abs(x))
-    tol = len(x) * np.finfo(float).eps * m.case.lattice.r0 / amp
+    tol = len(x) * np.finfo(float).eps * m.r0 / amp
     assert tol < 1e-9
     assert np.max(np.abs(shadow / shadow[0] - 1)) < tol
     assert np.max(np.abs(plain / plain[0] - 1)) > 1e-3  # the plain energy is not the invariant
@@ -84,7 +84,7 @@ def _perturbed(dt_fraction, n_steps):
               "outputs.metrics=[]", "interaction.breaking=false", f"protocol.n_steps={n_steps}",
               "outputs.dump_every=" + str(n_steps))
     rng = np.random.default_rng(1)
-    x = m.positions + 1e-3 * m.case.lattice.r0 * rng.standard_normal(m.positions.shape) * [1, 1, 0]
+    x = m.positions + 1e-3 * m.r0 * rng.standard_normal(m.positions.shape) * [1, 1, 0]
     m = dataclasses.replace(m, positions=x, dt=dt_fraction * m.dt_stable)
     return m
 
@@ -94,7 +94,7 @@ def test_dt_below_limit_bounded_above_grows(tmp_path):
     ref = get_engine("reference")
     m = _perturbed(0.99, 4000)
     r = ref.run(m, tmp_path / "ok", progress=False)
-    u0 = 1e-3 * m.case.lattice.r0
+    u0 = 1e-3 * m.r0
     assert np.max(np.abs(r.positions - m.positions)) < 50 * u0
     m = _perturbed(1.05, 4000)
     with np.errstate(all="ignore"):

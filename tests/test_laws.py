@@ -129,6 +129,8 @@ def test_alpha_beta_omega_max():
         assert 0.97 * m.omega_max <= w <= m.omega_max * (1 + 1e-6)
     m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=-0.5", *SMALL)
     assert m.omega_max == pytest.approx(numerical_omega_max(m), rel=1e-12)  # numerical route below -0.2
+    again = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=-0.5", *SMALL)
+    assert again.dt == m.dt  # reproducible to the bit: the eigensolver starts from a fixed vector
 
 
 def test_two_layer_omega_max_bounds_finite_lattice():

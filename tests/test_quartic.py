@@ -122,3 +122,24 @@ def test_quartic_refuses_impactor_and_unbreakable_decks():
     m = model("wave_2d_dynamic", *Q, "interaction.breaking=false")
     with pytest.raises(CaseError, match="breaks a bond past Rc whatever the case says"):
         render(m)
+
+
+def test_quartic_unbreakable_refused_before_anything_is_written(tmp_path):
+    """LAMMPS cannot run quartic bonds unbroken: run_case refuses it before the run directory is made
+    (the reference engine runs it)."""
+    c = case("wave_2d_dynamic", *Q, "interaction.breaking=false", "protocol.n_steps=100")
+    with pytest.raises(CaseError, match="breaks a bond past Rc whatever the case says"):
+        run_case(c, "lammps", tmp_path / "lmp", progress=False)
+    assert not (tmp_path / "lmp").exists()
+    s, _ = run_case(c, "reference", tmp_path / "ref", progress=False)
+    assert s["bonds_broken"] == 0
+
+
+def test_quartic_rerun_into_the_same_folder_is_converted_again(tmp_path):
+    """A refreshed run directory drops the previous run's SI marker: a rerun's micrometre outputs
+    are converted too, and its summary equals the first run's."""
+    c = case("wave_2d_kinematic", *Q, STRIP16, "loads.0.velocity=[-20.0, 0.0]", "protocol.n_steps=600")
+    first, _ = run_case(c, "lammps", tmp_path / "run", progress=False)
+    again, _ = run_case(c, "lammps", tmp_path / "run", progress=False)
+    assert first["bonds_broken"] == again["bonds_broken"] > 0
+    assert again["energy"] == first["energy"]

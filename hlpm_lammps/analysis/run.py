@@ -69,7 +69,7 @@ def _wall_s(rundir, meta):
     """The time loop's seconds: engine.json's, else the sum of log.lammps' loop times."""
     if meta.get("wall_s") is not None:
         return meta["wall_s"]
-    from ..engines.lammps import wall_from_log
+    from ..io.dump import wall_from_log
 
     return wall_from_log(rundir / "log.lammps")
 

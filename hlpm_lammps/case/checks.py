@@ -96,14 +96,15 @@ def law_mapping(case):
 
 
 def planar_velocities(case):
-    """A 2D model moves in its plane: no z velocity in a load."""
+    """A 2D model moves in its plane: no z velocity in a load that prescribes one."""
     if case.lattice.dimension != 2:
         return
     for i, load in enumerate(case.loads):
-        if load.velocity is not None and load.velocity[2] != 0:
+        if load.kind in ("velocity", "initial_velocity") and load.velocity[2] != 0:
             fail(f"loads.{i}.velocity: a 2D model has no z velocity")
 
 
-#: in the order the model builder met them (the mapping after the checks its sampling relies on)
+#: the order the model builder met them, but the law's mapping after the checks its table sampling
+#: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
           planar_velocities)

@@ -26,8 +26,10 @@ def apply_override(raw, assignment):
             if not part.isdigit() or int(part) >= len(node):
                 raise CaseError(f"--set {key}: '{where}' needs an index below {len(node)}")
             node = node[int(part)]
-        else:
+        elif isinstance(node, dict):
             node = node.setdefault(part, {})
+        if not isinstance(node, (dict, list)):
+            raise CaseError(f"--set {key}: '{where}' is a value ({node!r}), not a table or an array")
     last = parts[-1]
     if isinstance(node, list):
         if not last.isdigit() or int(last) >= len(node):

@@ -43,7 +43,11 @@ class Engine(Protocol):
     name: str
 
     def run(self, model, outdir, *, progress: bool = True) -> Result:
-        """Integrate the model for model.n_steps steps, writing the run-directory files into outdir."""
+        """Integrate the model for model.n_steps steps, writing the run-directory files into outdir
+        (an engine may take more keyword options, e.g. the LAMMPS driver's chunks and write_inputs)."""
+
+    def check(self, model) -> None:
+        """Raise CaseError for a model this engine cannot run, before anything is written."""
 
     def initial_forces(self, model, workdir) -> np.ndarray:
         """Forces (n_all, 3) N at step 0 (loads applied, constraints zeroed), sorted by id;

@@ -7,7 +7,6 @@ files (LAMMPS reads data.lmp and the deck on rank 0 and broadcasts them).
 """
 
 import os
-import re
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -16,6 +15,7 @@ import numpy as np
 
 from .base import Result
 from .. import _mpi
+from ..errors import CaseError
 from ..io.columns import series_length_powers
 from ..io.deck import render, split_run
 from ..laws import TABLE_FILE
@@ -280,20 +280,15 @@ def info():
         lmp.close()
 
 
-def wall_from_log(path):
-    """Seconds LAMMPS spent in its time loops: the sum of log.lammps' 'Loop time of' lines, or None."""
-    try:
-        text = Path(path).read_text()
-    except OSError:
-        return None
-    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on", text)
-    return sum(float(t) for t in loops) if loops else None
-
-
 class LammpsEngine:
     """The :class:`~hlpm_lammps.engines.base.Engine` that drives LAMMPS through its Python module."""
 
     name = "lammps"
+
+    def check(self, model):
+        refused = model.law.lammps_refuses(model)
+        if refused:
+            raise CaseError(refused)
 
     def run(self, model, outdir, *, progress=True, **options):
         return run(model, outdir, progress=progress, **options)

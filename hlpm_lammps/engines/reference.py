@@ -167,6 +167,9 @@ class ReferenceEngine:
 
     name = "reference"
 
+    def check(self, model):
+        """The reference engine runs every model (quartic unbroken included)."""
+
     def run(self, model, outdir, *, progress=True):
         return run(model, outdir, progress=progress)
 

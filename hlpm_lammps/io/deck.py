@@ -11,6 +11,7 @@ from string import Template
 import numpy as np
 
 from .. import __version__
+from ..errors import CaseError
 from ..units import deck_number
 from .columns import broken_column, impactor_columns, probe_columns, series_names
 
@@ -202,7 +203,10 @@ def _neigh_style(model):
 
 
 def render(model):
-    """Return the text of in.lmp for the model."""
+    """Return the text of in.lmp for the model (CaseError for a model LAMMPS cannot run)."""
+    refused = model.law.lammps_refuses(model)
+    if refused:
+        raise CaseError(refused)
     u = model.units
     skin = model.skin
     groups, loads = _load_commands(model)

@@ -112,3 +112,19 @@ def outputs_to_si(rundir, length, powers):
                     cols[c] = units.to_si(cols[c], dim)
                 write_dump_frame(fh, step, units.to_si(box, "length"), cols)
     (rundir / SI_MARKER).write_text(f"series.dat and dump.lammpstrj converted to SI from lengths in {1 / length:g} m\n")
+
+
+def wall_from_log(path):
+    """Seconds LAMMPS spent in its time loops: the sum of log.lammps' 'Loop time of' lines, or None.
+
+    A regular expression: the wheel's lammps.formats.LogFile reads the thermo columns of each run
+    but drops its 'Loop time of' line."""
+    import re
+    from pathlib import Path
+
+    try:
+        text = Path(path).read_text()
+    except OSError:
+        return None
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on", text)
+    return sum(float(t) for t in loops) if loops else None

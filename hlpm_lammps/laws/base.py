@@ -105,6 +105,10 @@ class Law:
     needs_pair_style: ClassVar[bool] = False  # the bond style needs a pair style even without contact
     special_lj: ClassVar[str] = "0 1 1"  # special_bonds lj: bonded pairs feel no contact pair term
 
+    def lammps_refuses(self, model):
+        """Why LAMMPS cannot run this law for the model (a one-line message), or None."""
+        return None
+
     def break_lines(self, model):
         """The deck's bond-breaking lines when the law breaks bonds itself, else None (fix bond/break)."""
         return None

@@ -1,12 +1,11 @@
 """``bond_style quartic``: a polynomial bond that breaks itself at Rc = r0 (1 + eps_max);
 docs/physics.md#quartic-law."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 from .. import lattice as lat
 from .. import potentials
-from ..errors import CaseError
 from ..units import deck_number
 from .base import Law
 
@@ -19,12 +18,15 @@ class Quartic(Law):
     deck_length: ClassVar[float] = QUARTIC_DECK_LENGTH
     needs_pair_style: ClassVar[bool] = True  # LAMMPS' bond_style quartic requires one
     special_lj: ClassVar[str] = "1 1 1"  # its requirement: each intact bond subtracts its pair's pair term
-    dt_compression: float = 0.05
+    dt_compression: float = field(kw_only=True)  # compressive strain down to which the stability limit holds
+
+    def lammps_refuses(self, model):
+        if not model.breaking:
+            return ("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past Rc "
+                    "whatever the case says; set interaction.breaking = true to run it in LAMMPS")
+        return None
 
     def break_lines(self, model):
-        if not model.breaking:
-            raise CaseError("interaction.law = 'quartic' with breaking = false: bond_style quartic breaks a bond past "
-                            "Rc whatever the case says; set interaction.breaking = true to run it in LAMMPS")
         return ["# bond_style quartic breaks a bond itself (type 0) once r > Rc: count the bonds left",
                 "compute         nbsum all reduce sum c_nb",
                 f"variable        nbroken equal round(({2 * model.n_bonds}-c_nbsum)/2)"]

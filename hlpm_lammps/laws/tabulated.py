@@ -1,7 +1,7 @@
 """Tabulated axial laws run through ``bond_style table linear N``: lj (F = -G/r^p + H/r^q) and
 table (a piecewise-linear force-strain curve); docs/physics.md#lennard-jones-law and docs/physics.md#table-law."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,7 +18,7 @@ UNBROKEN_STIFFNESS_STRAIN = 0.05  # without breaking, the stiffest slope is soug
 
 @dataclass(frozen=True)
 class _Tabulated(Law):
-    dt_compression: float = 0.05  # compressive strain down to which the stability limit holds
+    dt_compression: float = field(kw_only=True)  # compressive strain down to which the stability limit holds
 
     @classmethod
     def from_case(cls, material, lattice, interaction, eps):
