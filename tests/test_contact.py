@@ -81,10 +81,8 @@ def test_contact_same_on_both_engines(tmp_path):
 
 def test_no_contact_force_between_bonded_or_distant(tmp_path):
     """An intact lattice at rest feels no contact force (bonded pairs are excluded)."""
-    from hlpm_lammps.engines import lammps as lmp_engine
-    from hlpm_lammps.engines import reference as ref_engine
-
+        
     m = model("wave_2d_dynamic", "interaction.contact=true", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]",
               "geometry.bodies.0.size=[0.01, 0.008]")
-    assert np.max(np.abs(ref_engine.initial_forces(m))) < 1e-6
-    assert np.max(np.abs(lmp_engine.initial_forces(m, tmp_path))) < 1e-6
+    assert np.max(np.abs(get_engine("reference").initial_forces(m, tmp_path))) < 1e-6
+    assert np.max(np.abs(get_engine("lammps").initial_forces(m, tmp_path))) < 1e-6

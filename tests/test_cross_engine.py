@@ -9,8 +9,6 @@ import numpy as np
 import pytest
 
 from hlpm_lammps.engines import get_engine
-from hlpm_lammps.engines import lammps as lmp_engine
-from hlpm_lammps.engines import reference as ref_engine
 from hlpm_lammps.verify import DISPLACEMENT_LIMIT, displacement_diff_rel
 
 from conftest import broken, model, perturbed, run_both
@@ -26,8 +24,8 @@ from conftest import broken, model, perturbed, run_both
 def test_forces_at_step0(name, extra, tmp_path):
     """Perturbed lattice with loads: per-particle forces agree to 1e-10 of the largest force."""
     m = perturbed(model(name, *extra))
-    f_ref = ref_engine.initial_forces(m)
-    f_lmp = lmp_engine.initial_forces(m, tmp_path)
+    f_ref = get_engine("reference").initial_forces(m, tmp_path)
+    f_lmp = get_engine("lammps").initial_forces(m, tmp_path)
     scale = np.max(np.abs(f_ref))
     assert scale > 0
     assert np.max(np.abs(f_lmp - f_ref)) <= 1e-10 * scale

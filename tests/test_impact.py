@@ -223,14 +223,13 @@ def test_flat_punch_contact_law(where, position, normal, d, tmp_path):
     """A particle at distance d from the punch's core (radius - edge radius) is pushed along the
     core's outward normal with k_c (r_cut - d), r_cut = edge radius + r0/2; the punch feels the
     opposite; LAMMPS' moving region + fix wall/region gives the same forces to round-off."""
-    from hlpm_lammps.engines import lammps, reference
 
     m = _punch_probe(position)
     imp = m.impactor
     assert imp.shape == "flat" and imp.r_cut == pytest.approx(0.0005 + 0.5 * m.r0)
     expect = imp.k * (imp.r_cut - d) * np.asarray(normal)
-    fr = reference.initial_forces(m)
-    fl = lammps.initial_forces(m, tmp_path)
+    fr = get_engine("reference").initial_forces(m, tmp_path)
+    fl = get_engine("lammps").initial_forces(m, tmp_path)
     np.testing.assert_allclose(fr[0], expect, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
     np.testing.assert_allclose(fr[1], -expect, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
     np.testing.assert_allclose(fl, fr, rtol=1e-12, atol=1e-9 * imp.k * imp.r_cut)
@@ -240,11 +239,10 @@ def test_flat_punch_contact_law(where, position, normal, d, tmp_path):
 def test_flat_punch_along_x(position, tmp_path):
     """A punch travelling along +x (face, then rim): the region's axis and sense follow the impact
     axis; both engines give the same forces, the face one k_c (r_cut - d) along +x."""
-    from hlpm_lammps.engines import lammps, reference
 
     m = _punch_probe(position, velocity=(1.0, 0.0, 0.0))
-    fr = reference.initial_forces(m)
-    np.testing.assert_allclose(lammps.initial_forces(m, tmp_path), fr, rtol=1e-12, atol=1e-9 * m.impactor.k * 1e-3)
+    fr = get_engine("reference").initial_forces(m, tmp_path)
+    np.testing.assert_allclose(get_engine("lammps").initial_forces(m, tmp_path), fr, rtol=1e-12, atol=1e-9 * m.impactor.k * 1e-3)
     assert fr[0, 0] > 0 and fr[0, 2] == 0
     if position[1] == 0.0:
         assert fr[0, 0] == pytest.approx(m.impactor.k * (m.impactor.r_cut - 0.0008), rel=1e-12)

@@ -15,8 +15,7 @@ import pytest
 
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
-from hlpm_lammps.engines import lammps as lmp_engine
-from hlpm_lammps.engines import reference as ref_engine
+from hlpm_lammps.engines import get_engine
 from hlpm_lammps.forces import ForceField
 from hlpm_lammps.stability import numerical_omega_max
 
@@ -104,8 +103,8 @@ def test_forces_are_minus_energy_gradient(law, nu):
 @pytest.mark.parametrize("law,nu", LAWS)
 def test_forces_match_lammps(law, nu, tmp_path):
     m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}"))
-    f_ref = ref_engine.initial_forces(m)
-    f_lmp = lmp_engine.initial_forces(m, tmp_path)
+    f_ref = get_engine("reference").initial_forces(m, tmp_path)
+    f_lmp = get_engine("lammps").initial_forces(m, tmp_path)
     assert np.max(np.abs(f_lmp - f_ref)) <= 1e-10 * np.max(np.abs(f_ref))
 
 

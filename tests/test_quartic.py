@@ -10,8 +10,8 @@ from hlpm_lammps import potentials
 from hlpm_lammps.analysis.run import analyse
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
+from hlpm_lammps.engines import get_engine
 from hlpm_lammps.engines import lammps as lmp_engine
-from hlpm_lammps.engines import reference as ref_engine
 from hlpm_lammps.io.deck import render
 from hlpm_lammps.runner import run_case, write_deck
 
@@ -58,7 +58,7 @@ def test_quartic_forces_match_lammps(tmp_path):
     d = 2e-6 * rng.standard_normal(m.positions.shape)
     d[:, 2] = 0
     m = dataclasses.replace(m, positions=m.positions + d)
-    fr, fl = ref_engine.initial_forces(m), lmp_engine.initial_forces(m, tmp_path / "f")
+    fr, fl = get_engine("reference").initial_forces(m, tmp_path), get_engine("lammps").initial_forces(m, tmp_path / "f")
     assert np.max(np.abs(fr - fl)) <= 1e-10 * np.max(np.abs(fr))
     ids, dist, force, energy = lmp_engine.bond_local(m, tmp_path / "b")
     assert len(ids) == m.n_bonds
