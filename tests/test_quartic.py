@@ -94,7 +94,7 @@ def test_quartic_deck_in_micrometres_runs_with_plain_lmp(tmp_path):
     deck = tmp_path / "deck"
     write_deck(c, deck)
     text = (deck / "in.lmp").read_text()
-    assert "bond_style      quartic" in text and "special_bonds   lj 1 1 1" in text and "bond/break" not in text
+    assert "bond_style      quartic" in text and "special_bonds   lj/coul 1 1 1" in text and "bond/break" not in text
     assert "lengths in units of 1e-06 m" in text
     p = subprocess.run([str(BIN / "lmp"), "-in", "in.lmp"], cwd=deck, capture_output=True, text=True, env=hlpm_env())
     assert p.returncode == 0, p.stdout[-2000:]

@@ -102,11 +102,12 @@ def _final_state(lmp, model):
     return x, v, bonds, angles
 
 
-def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
+def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=False):
     """Run the model's deck in outdir; returns the final state.
 
     write_inputs: write data.lmp and in.lmp first (False: they are there already, e.g. from
-    ``hlpm deck``; benchmarks time the run alone)."""
+    ``hlpm deck``; benchmarks time the run alone).  timing: log.lammps gets LAMMPS' timing
+    breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py)."""
     outdir = Path(outdir).resolve()
     lmp = new_lammps()
     rank = lmp.extract_setting("world_rank")
@@ -128,7 +129,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True):
             t0 = time.perf_counter()
             pre = "yes"
             for target in _targets(model, n_total, chunks):
-                lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post no")
+                lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
                 pre = "no"
                 # the checks follow every check step but the last (whose outputs are final)
                 if checks and target % model.break_every == 0 and target != n_total and checks():

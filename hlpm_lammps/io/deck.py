@@ -74,8 +74,17 @@ def _pair_lines(model):
         lines.append(f"pair_coeff      1 2 dpd/ext/tstat 0.0 {deck_number(model.impactor.gamma_t, 'damping', u)} 0.0 0.0 {L(model.impactor.r_cut)}")
     if model.contact is None:
         lines.append("neigh_modify    exclude type 1 1")
-    lines.append(f"special_bonds   lj {model.law.special_lj}")
     return lines
+
+
+def _special_line(model):
+    """special_bonds, in every deck (bonded pairs feel no pair term; the law may say otherwise).
+
+    lj/coul, not lj alone: with coul at its default 0 0 0 (and without any special_bonds line)
+    LAMMPS keeps every particle's 1-3 and 1-4 neighbours in its special list (212 a particle on
+    the cubic plate, against 18 bonded ones), which fix bond/break scans for every particle at
+    every break; there are no charges, so the coul factors change nothing else."""
+    return [f"special_bonds   lj/coul {model.law.special_lj}"]
 
 
 def _punch_commands(model):
@@ -215,7 +224,7 @@ def render(model):
         case_name=model.name,
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
-        bond_coeffs="\n".join(model.law.bond_lines(u) + _angle_lines(model) + _pair_lines(model)),
+        bond_coeffs="\n".join(model.law.bond_lines(u) + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
         skin=deck_number(skin, "length", u),
         comm_cutoff=deck_number(comm_cutoff(model, skin), "length", u),
         units_note=u.note(),
