@@ -22,8 +22,17 @@ def cmd_run(args):
     if summary is not None:
         out = Path(args.out) if args.out else Path("runs") / case.name
         print(f"run directory: {out}", file=sys.stderr)
+        _warn_health(summary)
         print(json.dumps(summary))
     return 0
+
+
+def _warn_health(summary):
+    """One stderr line per failed health check (summary.json's health block)."""
+    from .analysis.health import warnings
+
+    for line in warnings(summary["health"]):
+        print(f"hlpm: warning: {line}", file=sys.stderr)
 
 
 def cmd_deck(args):
@@ -74,6 +83,7 @@ def cmd_analyse(args):
     from .analysis.run import analyse
 
     summary = analyse(args.dir, engine=args.engine)
+    _warn_health(summary)
     print(json.dumps(summary))
     return 0
 

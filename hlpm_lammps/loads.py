@@ -29,6 +29,18 @@ class Load:
     force: np.ndarray | None = None  # (n, 3) N, traction
     velocity: np.ndarray | None = None  # (3,) m/s, velocity / initial_velocity
     dofs: str = "xyz"  # constrained components (fixed, velocity)
+    where: object = None  # the case's selection: a face name or a box
+
+    def wall(self, positions):
+        """A held face as a wall: (axis, outward side +-1, coordinate m) when the load fixes or
+        drives the face's normal component, else None (health checks particles beyond it)."""
+        if self.kind not in ("fixed", "velocity") or not isinstance(self.where, str) or self.where not in FACE_AXIS:
+            return None
+        axis, side = FACE_AXIS[self.where]
+        if "xyz"[axis] not in self.dofs:
+            return None
+        x = positions[self.index, axis]
+        return axis, side, float(x.max() if side > 0 else x.min())
 
 
 def select(points, where, r0, name):
@@ -87,12 +99,12 @@ def resolve_loads(case, points, body=None):
             axis, side = FACE_AXIS[spec.where]
             f = np.zeros((idx.size, 3))
             f[:, axis] = -side * spec.stress * face_cell_area(case.lattice.kind, case.lattice, spec.where)
-            loads.append(Load("traction", spec.name, idx, force=f))
+            loads.append(Load("traction", spec.name, idx, force=f, where=spec.where))
         elif spec.kind == "fixed":
-            loads.append(Load("fixed", spec.name, idx, velocity=np.zeros(3), dofs=spec.dofs))
+            loads.append(Load("fixed", spec.name, idx, velocity=np.zeros(3), dofs=spec.dofs, where=spec.where))
         else:
             v = np.asarray(spec.velocity, float)
-            loads.append(Load(spec.kind, spec.name, idx, velocity=v, dofs=spec.dofs))
+            loads.append(Load(spec.kind, spec.name, idx, velocity=v, dofs=spec.dofs, where=spec.where))
     return loads
 
 

@@ -85,10 +85,16 @@ def _probes_info(model):
     return probes
 
 
+def _wall_info(load, positions):
+    wall = load.wall(positions)
+    return None if wall is None else {"axis": wall[0], "side": wall[1], "position_m": wall[2]}
+
+
 def _loads_info(model):
     return [{"name": load.name, "kind": load.kind, "n_particles": int(load.index.size),
              "velocity_m_s": None if load.velocity is None else load.velocity.tolist(),
-             "force_per_particle_N": None if load.force is None else load.force[0].tolist()}
+             "force_per_particle_N": None if load.force is None else load.force[0].tolist(),
+             "wall": _wall_info(load, model.positions)}
             for load in model.loads]
 
 

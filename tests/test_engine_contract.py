@@ -37,7 +37,9 @@ UNITS = {"m", "m/s", "s", "J", "N", "1"}
 SUMMARY_TYPES = {
     "case": str, "engine": str, "n_particles": int, "n_bonds": int, "n_angles": int, "n_steps": int,
     "dt_s": float, "dt_stable_s": float, "wall_s": float, "bonds_broken": int, "energy": dict, "metrics": dict,
+    "health": dict,
 }
+CHECK_KEYS = {"ok", "value", "bound", "unit", "what"}
 ENERGY_TYPES = {
     "initial_J": float, "final_J": float, "relative_drift": float, "released_by_breaks_J": float,
     "released_method": str, "work_of_loads_J": float, "definition": str,
@@ -194,6 +196,10 @@ class TestEngineContract:
             model.n_particles, model.n_bonds, model.n_angles, model.n_steps)
         assert s["dt_s"] == model.dt and s["dt_stable_s"] == model.dt_stable
         assert s["bonds_broken"] == model.n_bonds - len(run.result.bonds)
+        h = s["health"]
+        assert h["ok"] == all(c["ok"] for c in h["checks"].values())
+        assert {"energy_balance", "fastest_particle", "walls_crossed"} <= set(h["checks"])
+        assert all(set(c) == CHECK_KEYS and isinstance(c["ok"], bool) for c in h["checks"].values())
 
     def test_results_h5_units_and_types(self, run, model):
         """Every dataset has a units attribute (one of UNITS, never empty); counts, steps and ids

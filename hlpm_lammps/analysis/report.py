@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.dump import first_frame, last_frame
+from ..io.dump import first_frame
 
 def _wave_speeds(case):
     """(bar speed sqrt(E/rho), plane-stress c_L sqrt(E / (rho (1 - nu^2)))) of the run's material, m/s."""
@@ -24,16 +24,6 @@ def _row(name, value, paper, check, ok):
     fmt = lambda v: "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))  # noqa: E731
     mark = "n/a" if ok is None else ("PASS" if ok else "FAIL")
     return f"| {name} | {fmt(value)} | {paper} | {check} | {mark} |"
-
-
-def _fastest(rundir, info):
-    """Fastest specimen particle of the last frame (m/s) and whether it is slower than the
-    lattice's long-wave speed: fragments may fly off, but a particle outrunning sound is an
-    integration blow-up (no runaway)."""
-    last = last_frame(rundir / "dump.lammpstrj")[2]
-    n = info["n_particles"]
-    speed = np.sqrt(last["vx"][:n] ** 2 + last["vy"][:n] ** 2 + last["vz"][:n] ** 2)
-    return float(speed.max()), bool(speed.max() < info["lattice_wave_speed_m_s"])
 
 
 def _first_break_at_hole(rundir, case, info):
@@ -111,8 +101,11 @@ def rows_for(rundir, summary, case, info):
         d, ok = _first_break_at_hole(rundir, case, info)
         if ok is not None:
             rows.append(_row("first break from a hole edge (m)", d, "cracks start at hole edges", "< 3 r0", ok))
-    v, ok = _fastest(rundir, info)
-    rows.append(_row("fastest particle at the end (m/s)", v, "-", "no runaway: below the lattice's wave speed", ok))
+    from .health import health
+
+    block = summary.get("health") or health(rundir, info, case, summary["energy"])  # runs from before the health block
+    for name, c in block["checks"].items():
+        rows.append(_row(f"health: {name} ({c['unit']})", c["value"], "-", f"{c['what']}; bound {c['bound']:.4g}", c["ok"]))
     return rows
 
 

@@ -17,6 +17,7 @@ from ..rundir import atomic_write_json
 from . import waves
 from .bonds import broken_bond_log
 from .energy import energy_balance
+from .health import health
 from .results_h5 import write_results
 
 
@@ -105,6 +106,7 @@ def analyse(rundir, engine=None, wall_s=None):
         "energy": balance.summary(),
         "metrics": metrics,
     }
+    summary["health"] = health(rundir, info, case, summary["energy"])
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame)
     atomic_write_json(rundir / "summary.json", summary)
     return summary

@@ -1,0 +1,100 @@
+"""Run health: what a careful user checks by hand before trusting a run, checked and reported.
+
+Each check gives its figure, its bound and whether it holds; summary.json's ``health`` block has
+them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
+
+- ``energy_balance``: |energy.relative_drift| <= ENERGY_TOL (the balance of KE + PE + released
+  energy against the work of the loads, relative to the run's largest KE + PE);
+- ``fastest_particle``: no specimen particle, in any dump frame, faster than the lattice's
+  long-wave speed plus the largest prescribed speed (impactor launch, load velocities): a
+  particle outrunning sound is an integration blow-up, whatever fragments do;
+- ``walls_crossed``: no specimen particle, in any dump frame, more than r0/2 beyond a face held by
+  a fixed or velocity load (its normal component constrained; a velocity load's face moves with
+  it), nor deeper than r0/2 inside a round rigid body (impactor nose, support) past its contact
+  zone;
+- ``interpenetration`` (post-fracture contact on): no two specimen particles closer than
+  MIN_GAP x r0 in the last frame.
+"""
+
+import numpy as np
+
+from ..io.dump import iter_dump
+from ..rigid import SURFACE_OFFSET
+
+ENERGY_TOL = 0.01  # |relative_drift| a run may show
+MIN_GAP = 0.5  # with contact on, particles closer than this many r0 have overrun it
+WALL_SLACK = 0.5  # r0: how far past a held face or into a rigid body's contact zone counts as crossed
+
+
+def _check(value, bound, ok, unit, what):
+    return {"ok": bool(ok), "value": value, "bound": bound, "unit": unit, "what": what}
+
+
+def _speed_bound(info):
+    speeds = [0.0]
+    if info.get("impactor"):
+        speeds.append(float(np.linalg.norm(info["impactor"]["velocity_m_s"])))
+    speeds += [float(np.linalg.norm(load["velocity_m_s"])) for load in info["loads"] if load.get("velocity_m_s")]
+    return info["lattice_wave_speed_m_s"] + max(speeds)
+
+
+def _crossings(x, t, info):
+    """Specimen particles (positions x at time t) past a held face (which moves with a velocity
+    load) or inside a round rigid body (rigid positions from the same frame, ids after the
+    specimen's)."""
+    r0 = info["r0_m"]
+    n = info["n_particles"]
+    spec, count = x[:n], 0
+    for load in info["loads"]:
+        wall = load.get("wall")
+        if wall:
+            face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
+            beyond = wall["side"] * (spec[:, wall["axis"]] - face)
+            count += int(np.count_nonzero(beyond > WALL_SLACK * r0))
+    rigid = ([info["impactor"]] if info.get("impactor") and info["impactor"]["shape"] == "round" else []) + info["supports"]
+    for body in rigid:
+        centre = x[body["id"] - 1]
+        inner = body["contact_cut_m"] - (SURFACE_OFFSET + WALL_SLACK) * r0  # the body's radius less the slack
+        d = np.linalg.norm(spec - centre, axis=1)
+        count += int(np.count_nonzero(d < inner))
+    return count
+
+
+def _closest_pair(x, r0):
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(x).query(x, k=2)
+    return float(d[:, 1].min()) if len(x) > 1 else float("inf")
+
+
+def health(rundir, info, case, energy):
+    """The health block of summary.json for a finished run directory."""
+    n, r0 = info["n_particles"], info["r0_m"]
+    fastest, crossed, last = 0.0, 0, None
+    for step, _, cols in iter_dump(rundir / "dump.lammpstrj"):
+        v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
+        x = np.column_stack([cols["x"], cols["y"], cols["z"]])
+        fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
+        crossed = max(crossed, _crossings(x, step * info["dt_s"], info))
+        last = x
+    drift = energy["relative_drift"]
+    bound = _speed_bound(info)
+    checks = {
+        "energy_balance": _check(drift, ENERGY_TOL, abs(drift) <= ENERGY_TOL, "1",
+                                 "|relative drift| of KE + PE + released - work of loads"),
+        "fastest_particle": _check(fastest, bound, fastest <= bound, "m/s",
+                                   "fastest specimen particle in any frame; bound: wave speed + largest prescribed speed"),
+        "walls_crossed": _check(crossed, 0, crossed == 0, "particles",
+                                f"most specimen particles in one frame beyond a held face or inside a rigid body by > {WALL_SLACK} r0"),
+    }
+    if case.get("interaction", {}).get("contact") and last is not None:
+        gap = _closest_pair(last[:n], r0)
+        checks["interpenetration"] = _check(gap, MIN_GAP * r0, gap >= MIN_GAP * r0, "m",
+                                            "closest two specimen particles in the last frame")
+    return {"ok": all(c["ok"] for c in checks.values()), "checks": checks}
+
+
+def warnings(block):
+    """One line per failed check, for the command line."""
+    return [f"health: {name} failed: {c['value']:.4g} {c['unit']} against {c['bound']:.4g} ({c['what']})"
+            for name, c in block["checks"].items() if not c["ok"]]
