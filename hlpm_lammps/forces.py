@@ -8,29 +8,12 @@ reference integrator, the statics/calibration and the numerical stability limit.
 
 import numpy as np
 
+from .contact import ContactForces, FlatPunchForces, ImpactorForces
+
 
 
 def _scatter(n, idx, w):
     return np.bincount(idx, w, minlength=n)
-
-
-def _stale(x, x_built, skin):
-    """A neighbour list built at x_built needs rebuilding at x: none yet, or a move beyond skin/2."""
-    return x_built is None or np.max(np.sum((x - x_built) ** 2, axis=1)) > (0.5 * skin) ** 2
-
-
-def _repel(d, rsq, K, rc):
-    """``pair_style harmonic/cut`` on pair vectors d (k, 3) with squared lengths rsq: E = K (rc - r)^2.
-
-    Returns (mask of the pairs closer than rc, force on the first particle of each of them (N),
-    their energy (J))."""
-    on = rsq < rc * rc
-    d, rsq = d[on], rsq[on]
-    r = np.sqrt(rsq)
-    delta = rc - r
-    phi = delta * K
-    fpair = 2.0 * phi / r
-    return on, d * fpair[:, None], float(np.sum(phi * delta))
 
 
 class BondForces:
@@ -80,6 +63,13 @@ class BondForces:
         r = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
         return self._law(r, self.btype[index], self.K[index], self.r0[index])[0]
 
+    def power_of(self, x, v, index):
+        """Power (W) of the forces of the bonds ``index`` at x on particles moving at v."""
+        d = x[self.i[index]] - x[self.j[index]]
+        r = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
+        fbond = self._law(r, self.btype[index], self.K[index], self.r0[index])[1]
+        return float(np.sum(fbond * np.sum(d * (v[self.i[index]] - v[self.j[index]]), axis=1)))
+
     def rsq(self, x):
         """Squared bond lengths (m^2), computed as fix bond/break does."""
         d = x[self.i] - x[self.j]
@@ -126,35 +116,46 @@ class AngleForces:
         rsq2 = d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2]
         return d1, d2, rsq1, rsq2, np.sqrt(rsq1), np.sqrt(rsq2)
 
+    def _forces(self, x, index=slice(None)):
+        """(f1, f3, per-angle energy) of the angles ``index``: the forces on the end particles
+        (the centre's is -(f1 + f3)), LAMMPS' formulas."""
+        K, theta0, r0 = self.K[index], self.theta0[index], self.r0[index]
+        d1, d2, rsq1, rsq2, r1, r2 = self._vectors(x, self.triplets[index])
+        if self.cross:
+            dr1, dr2 = r1 - r0, r2 - r0
+            f1 = (-K * dr2 / r1)[:, None] * d1
+            f3 = (-K * dr1 / r2)[:, None] * d2
+            return f1, f3, K * dr1 * dr2
+        c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
+        c = np.clip(c, -1.0, 1.0)
+        s = np.sqrt(1.0 - c * c)
+        s = 1.0 / np.maximum(s, self.SMALL)
+        dtheta = np.arccos(c) - theta0
+        tk = K * dtheta
+        a = -2.0 * tk * s
+        a11 = a * c / rsq1
+        a12 = -a / (r1 * r2)
+        a22 = a * c / rsq2
+        f1 = a11[:, None] * d1 + a12[:, None] * d2
+        f3 = a22[:, None] * d2 + a12[:, None] * d1
+        return f1, f3, tk * dtheta
+
     def compute(self, x, f):
         if len(self.triplets) == 0:
             return 0.0
         i1, i2, i3 = self.triplets[:, 0], self.triplets[:, 1], self.triplets[:, 2]
-        d1, d2, rsq1, rsq2, r1, r2 = self._vectors(x, self.triplets)
-        if self.cross:
-            dr1, dr2 = r1 - self.r0, r2 - self.r0
-            f1 = (-self.K * dr2 / r1)[:, None] * d1
-            f3 = (-self.K * dr1 / r2)[:, None] * d2
-            energy = float(np.sum(self.K * dr1 * dr2))
-        else:
-            c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
-            c = np.clip(c, -1.0, 1.0)
-            s = np.sqrt(1.0 - c * c)
-            s = 1.0 / np.maximum(s, self.SMALL)
-            dtheta = np.arccos(c) - self.theta0
-            tk = self.K * dtheta
-            a = -2.0 * tk * s
-            a11 = a * c / rsq1
-            a12 = -a / (r1 * r2)
-            a22 = a * c / rsq2
-            f1 = a11[:, None] * d1 + a12[:, None] * d2
-            f3 = a22[:, None] * d2 + a12[:, None] * d1
-            energy = float(np.sum(tk * dtheta))
+        f1, f3, energy = self._forces(x)
         idx = np.concatenate([i1, i2, i2, i3])
         for k in range(3):
             w = np.concatenate([f1[:, k], -f1[:, k], -f3[:, k], f3[:, k]])
             f[:, k] += _scatter(self.n, idx, w)
-        return energy
+        return float(np.sum(energy))
+
+    def power_of(self, x, v, index):
+        """Power (W) of the forces of the angles ``index`` at x on particles moving at v."""
+        f1, f3, _ = self._forces(x, index)
+        t = self.triplets[index]
+        return float(np.sum(f1 * (v[t[:, 0]] - v[t[:, 1]])) + np.sum(f3 * (v[t[:, 2]] - v[t[:, 1]])))
 
     def energy_of(self, x, index):
         """Energies (J) of the angles ``index`` at positions x."""
@@ -176,9 +177,10 @@ class AngleForces:
         self.triplets, self.atype = self.triplets[~hit], self.atype[~hit]
         self.K, self.theta0, self.r0 = self.K[~hit], self.theta0[~hit], self.r0[~hit]
 
-    def remove_with_bonds(self, broken, x=None):
+    def remove_with_bonds(self, broken, x=None, v=None, half_dt=0.0):
         """Drop the angles that contain a broken bond (as fix bond/break does); returns the
-        energy (J) they held at positions x (0 when x is None)."""
+        energy (J) they held at positions x (0 when x is None), plus half_dt x the power of
+        their forces at velocities v (the half kick they no longer give, ForceField.break_bonds)."""
         if len(self.triplets) == 0 or len(broken) == 0:
             return 0.0
         n = self.n
@@ -186,151 +188,12 @@ class AngleForces:
         dead = key(broken[:, 0], broken[:, 1])
         t = self.triplets
         hit = np.isin(key(t[:, 0], t[:, 1]), dead) | np.isin(key(t[:, 1], t[:, 2]), dead)
-        energy = float(np.sum(self.energy_of(x, np.flatnonzero(hit)))) if x is not None and hit.any() else 0.0
+        index = np.flatnonzero(hit)
+        energy = float(np.sum(self.energy_of(x, index))) if x is not None and index.size else 0.0
+        if v is not None and index.size:
+            energy += half_dt * self.power_of(x, v, index)
         self.remove(hit)
         return energy
-
-
-class ContactForces:
-    """Repulsion between unbonded particles closer than r_cut (LAMMPS ``pair_style harmonic/cut``).
-
-    E = K (r_cut - r)^2, F = 2 K (r_cut - r) along the pair, K = k/2.  A Verlet list of unbonded
-    pairs within r_cut + skin (KD-tree) is rebuilt when a particle has moved more than skin/2
-    since the last build or when bonds break.
-    """
-
-    def __init__(self, model, bonds):
-        self.n = model.n_particles
-        self.K = model.contact.k / 2.0
-        self.rc = model.contact.r_cut
-        self.skin = model.skin
-        self.bonds = bonds
-        self.n_specimen = model.n_particles
-        self.x_built = None
-
-    def invalidate(self):
-        self.x_built = None
-
-    def _build(self, x):
-        from scipy.spatial import cKDTree
-
-        pairs = cKDTree(x[: self.n_specimen]).query_pairs(self.rc + self.skin, output_type="ndarray").astype(np.int64)
-        if len(pairs):
-            key = pairs[:, 0] * self.n + pairs[:, 1]
-            bp = self.bonds.pairs
-            bonded = np.minimum(bp[:, 0], bp[:, 1]) * self.n + np.maximum(bp[:, 0], bp[:, 1])
-            pairs = pairs[~np.isin(key, bonded)]
-        self.i, self.j = pairs[:, 0], pairs[:, 1]
-        self.both = np.concatenate([self.i, self.j])
-        self.x_built = x.copy()
-
-    def compute(self, x, f):
-        if _stale(x, self.x_built, self.skin):
-            self._build(x)
-        if self.i.size == 0:
-            return 0.0
-        d = x[self.i] - x[self.j]
-        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-        on, fi, energy = _repel(d, rsq, self.K, self.rc)
-        if not np.any(on):
-            return 0.0
-        idx = np.concatenate([self.i[on], self.j[on]])
-        for a in range(3):
-            f[:, a] += _scatter(self.n, idx, np.concatenate([fi[:, a], -fi[:, a]]))
-        return energy
-
-
-class _RigidContact:
-    """A rigid particle (index ``index`` of n_all) touching the specimen's particles (the first
-    n_particles) with E = K (r_cut - d)^2, K = k_c / 2; subclasses define d."""
-
-    def __init__(self, model, n_all, index, rigid):
-        self.n_specimen = model.n_particles
-        self.p = index
-        self.n = n_all
-        self.K = rigid.k / 2.0
-        self.rc = rigid.r_cut
-
-
-class ImpactorForces(_RigidContact):
-    """Penalty contact of a rigid particle (impactor or support) with the specimen: a specimen
-    particle closer than r_cut to its centre is pushed away along the line of centres,
-    E = K (r_cut - d)^2, K = k_c / 2 (LAMMPS ``pair_coeff 1 2`` of ``harmonic/cut``).
-    No-slip impactor (gamma_t > 0): each of those particles also feels the tangential drag
-    -gamma_t (I - n n)(v_i - V), the impactor the opposite (LAMMPS ``dpd/ext/tstat`` at T = 0 with
-    gamma_parallel = 0 and weight exponent 0, evaluated with the half-step velocities).
-    Candidates within r_cut + skin are refreshed when anything moved more than skin/2."""
-
-    def __init__(self, model, n_all, index, rigid):
-        super().__init__(model, n_all, index, rigid)
-        self.gamma_t = rigid.gamma_t
-        self.skin = model.skin
-        self.x_built = None
-
-    def compute(self, x, f, v=None):
-        if _stale(x, self.x_built, self.skin):
-            d = x[: self.n_specimen] - x[self.p]
-            self.cand = np.flatnonzero(np.sum(d * d, axis=1) < (self.rc + self.skin) ** 2)
-            self.x_built = x.copy()
-        if self.cand.size == 0:
-            return 0.0
-        d = x[self.cand] - x[self.p]
-        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-        on, fi, energy = _repel(d, rsq, self.K, self.rc)
-        if not np.any(on):
-            return 0.0
-        if self.gamma_t > 0.0 and v is not None:  # v None: statics (no motion, no drag)
-            dn = d[on] / np.sqrt(rsq[on])[:, None]
-            dv = v[self.cand[on]] - v[self.p]
-            fi = fi - self.gamma_t * (dv - dn * np.sum(dn * dv, axis=1)[:, None])
-        f[self.cand[on]] += fi
-        f[self.p] -= fi.sum(axis=0)
-        return energy
-
-
-class FlatPunchForces(_RigidContact):
-    """Penalty contact of a flat-ended cylindrical punch (an impactor of shape "flat") with the
-    specimen.  d is a particle's distance to the solid core cylinder (radius core_radius, its face
-    core_offset behind the punch face, core_length long); a particle with d < r_cut is pushed out
-    along the core's outward normal (the rim's normal points away from the nearest rim point),
-    E = K (r_cut - d)^2, K = k_c / 2: LAMMPS ``fix wall/region harmonic K sigma r_cut`` on a
-    ``region cylinder ... side out`` that moves with the impactor particle.  A particle inside the
-    core has no normal: LAMMPS stops with an error there, and so does this kernel."""
-
-    def __init__(self, model, n_all, index, punch):
-        super().__init__(model, n_all, index, punch)
-        self.R = punch.core_radius
-        self.up = -np.asarray(punch.axis, float)  # from the face into the punch
-        self.offset = punch.core_offset
-        self.length = punch.core_length
-
-    def distance(self, x):
-        """(distance to the core (m), outward unit normal (k, 3)) of the specimen particles."""
-        d = x[: self.n_specimen] - (x[self.p] + self.offset * self.up)
-        s = d @ self.up
-        q = d - np.outer(s, self.up)
-        rho = np.sqrt(np.einsum("ij,ij->i", q, q))
-        dr = np.maximum(rho - self.R, 0.0)
-        ds = np.maximum(np.maximum(-s, s - self.length), 0.0)
-        dist = np.sqrt(dr * dr + ds * ds)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cr = np.where(dr > 0.0, dr / (rho * dist), 0.0)
-            cs = np.where(ds > 0.0, np.sign(s) * ds / dist, 0.0)
-        return dist, cr[:, None] * q + cs[:, None] * self.up
-
-    def compute(self, x, f, v=None):
-        dist, n = self.distance(x)
-        on = np.flatnonzero(dist < self.rc)
-        if on.size == 0:
-            return 0.0
-        if np.any(dist[on] <= 0.0):
-            raise RuntimeError("a specimen particle went inside the flat punch's core (penetration beyond "
-                               f"{self.rc:g} m): raise impactor.edge_radius or contact_stiffness")
-        delta = self.rc - dist[on]
-        fi = (2.0 * self.K * delta)[:, None] * n[on]
-        f[on] += fi
-        f[self.p] -= fi.sum(axis=0)
-        return float(self.K * np.sum(delta * delta))
 
 
 class ForceField:
@@ -361,12 +224,19 @@ class ForceField:
             pe += kernel.compute(x, f, v)
         return f, pe
 
-    def break_bonds(self, x):
+    def break_bonds(self, x, v=None, half_dt=0.0):
         """One fix bond/break check per bond type, in type order; returns broken (k, 2) pairs.
 
         A bond of type t is a candidate when r^2 > r_break^2; each particle picks its candidate
         with the largest r^2 (ties: lowest bond index, LAMMPS' serial bond-list order); a bond
         breaks only when it is the pick of both its particles.
+
+        The energy a break takes from KE + PE (added to ``released``): the bond's (and its
+        angles') energy at x, plus half_dt x the power of their forces at x on the half-step
+        velocities v.  The check falls between Verlet's two half kicks: the removed force gave the
+        first half kick of this step but not the second, which to second order in dt takes
+        U(x_n) + (dt/2) F(x_n).v_{n-1/2} out of KE + PE (docs/physics.md#energy-balance); without
+        v the count is U(x_n) alone.
         """
         broken = []
         b = self.bonds
@@ -387,20 +257,22 @@ class ForceField:
                 np.minimum.at(best, b.j[order], ranks)
                 chosen = order[(best[b.i[order]] == ranks) & (best[b.j[order]] == ranks)]
             if chosen.size:
-                pairs, energy, keep = self._break(x, chosen)
+                pairs, energy, keep = self._break(x, chosen, v, half_dt)
                 broken.append(pairs)
                 self.released += energy
                 rsq = rsq[keep]
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
 
-    def _break(self, x, index):
+    def _break(self, x, index, v=None, half_dt=0.0):
         """Remove the bonds ``index`` and the angles on them, as fix bond/break does; returns
-        (their pairs, the energy (J) they held at x, the mask of the bonds kept)."""
+        (their pairs, the energy (J) they take (break_bonds), the mask of the bonds kept)."""
         b = self.bonds
         pairs = b.pairs[index]
         energy = float(np.sum(b.energy_of(x, index)))
+        if v is not None:
+            energy += half_dt * b.power_of(x, v, index)
         keep = b.remove(index)
-        energy += self.angles.remove_with_bonds(pairs, x)
+        energy += self.angles.remove_with_bonds(pairs, x, v, half_dt)
         if self.contact is not None:
             self.contact.invalidate()
         return pairs, energy, keep

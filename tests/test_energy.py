@@ -1,9 +1,11 @@
 """Energy bookkeeping of a breaking run: KE + PE + energy released by breaks = work of the loads.
 
-The reference engine reports the released energy exactly (bond and angle energy at the moment
-of the break).  Each break switches a force off within a step, so velocity Verlet makes an O(dt)
-error per break: the balance is first order in dt, and dt = 0.025 x the stability limit brings
-it below 1e-3 of the work done on the strip.
+The reference engine counts what each break takes from KE + PE: the bond's and its angles'
+energy at the check plus dt/2 x the power of their forces on the half-step velocities (the half
+kick the removed force no longer gives; forces.ForceField.break_bonds).  Without that term each
+break left an O(dt) error (the balance was first order in dt, 1e-3 of the work at 0.025 x the
+stability limit); with it the balance is second order, the integrator's own: measured -1.2e-4 of
+the work at the default dt, -3.0e-6 at 0.05 and -8.6e-7 at 0.025 x the limit.
 """
 
 from hlpm_lammps.runner import run_case
@@ -21,11 +23,15 @@ def _balance(tmp_path, dt_safety, *extra):
     return (e["final_J"] - e["initial_J"]) / e["work_of_loads_J"]
 
 
-def test_breaking_run_balances_to_1e_3(tmp_path):
+def test_breaking_run_balances_at_the_default_dt(tmp_path):
+    assert abs(_balance(tmp_path, 0.5)) < 1e-3
+
+
+def test_breaking_run_balance_is_second_order(tmp_path):
     coarse = _balance(tmp_path, 0.05)
     fine = _balance(tmp_path, 0.025)
-    assert abs(fine) < 1e-3
-    assert 1.4 < coarse / fine < 2.8  # first order in dt: the error is the integrator's, not the bookkeeping's
+    assert abs(fine) < 1e-5
+    assert 2.8 < coarse / fine < 6.0  # second order in dt (4): no O(dt) error is left per break
 
 
 def test_elastic_run_balances(tmp_path):

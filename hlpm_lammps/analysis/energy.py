@@ -1,18 +1,15 @@
 """Energy bookkeeping of a run from its series.dat (summary.json's energy entry).
 
-E(t) = KE + PE + R(t) - W(t).  R is the energy the broken bonds (and the angles removed with
-them) held when they broke: the reference engine reports it exactly (its
-``released`` column); LAMMPS' fix bond/break deletes it from PE without reporting it, so for a
+E(t) = KE + PE + R(t) - W(t) (docs/physics.md#energy-balance).  R is what the removals took from
+KE + PE: the reference engine counts it (its ``released`` column: each break's bond and angle
+energy at the check plus dt/2 x their forces' power on the half-step velocities, the half kick
+they no longer give); LAMMPS' fix bond/break deletes a bond without reporting anything, so for a
 LAMMPS run R is estimated as the energy a bond holds at r_break, type by type (model.json
 break_energy_J: k/2 (r_break - r0)^2, a table's U(r_break) - U(r0), a quartic's U0), per broken
-bond.  Velocity Verlet applies a breaking bond's force for the first half of the step at whose
-end it is removed, so the energy a break takes from KE + PE is about the bond's energy half a
-step before the removal; a bond that breaks at its first check crossed r_break somewhere in that
-step, and its energy at r_break is that figure on average (on the punch-shear test plate the
-balance closes to 4e-6, where the bond energy at the removal, the reference's count, is 1e-3
-off: the O(dt) error of test_energy).  Bonds held past their threshold (fix bond/break breaks
-one bond per atom per check) hold more than counted, and the angles removed with a bond are not
-counted.  W is the work of the loads: tractions through the
+bond: a bond that breaks at its first check crossed r_break somewhere in that step, and its
+energy there stands for the energy-plus-half-kick on average.  Bonds held past their threshold
+(fix bond/break breaks one bond per atom per check) hold more than counted, and the angles
+removed with a bond are not counted.  W is the work of the loads: tractions through the
 ``fix addforce`` energy (-sum x.F, relative to its initial value), prescribed velocities through
 the constraint force (minus the internal force on the group, whose sum ``fix setforce`` reports)
 times the velocity, integrated by the trapezoid rule over series samples.  relative_drift is
@@ -92,7 +89,7 @@ def released_energy(rundir, series, info):
     column); on LAMMPS the broken count times the energy per bond at r_break, plus what the
     driver's compression and angle checks removed (counted exactly by the driver)."""
     if "released" in series:
-        return series["released"], "exact (reference engine)"
+        return series["released"], "exact (reference engine: energy at removal plus the half kick it no longer gives)"
     per_bond, how = break_energy_per_bond(rundir, info)
     released = series[info["series_columns"][3]] * per_bond  # deck.broken_column
     if "v_edriver" in series:

@@ -136,7 +136,7 @@ def run(model, outdir, *, progress=True):
         st.v += dtfm * st.f
         st.x += dt * st.v
         if model.breaking and step % model.break_every == 0:
-            br = field.break_bonds(st.x)
+            br = field.break_bonds(st.x, st.v, 0.5 * dt)  # st.v: the half-step velocities
             st.n_broken += len(br)
             log.add(step, br)
         force_pass()

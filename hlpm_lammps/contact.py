@@ -1,0 +1,169 @@
+"""Contact kernels in NumPy: post-fracture contact between unbonded particles and the rigid
+bodies' penalty contacts (round nose, support, flat punch), LAMMPS' formulas term by term."""
+
+import numpy as np
+
+
+def _scatter(n, idx, w):
+    return np.bincount(idx, w, minlength=n)
+
+
+def _stale(x, x_built, skin):
+    """A neighbour list built at x_built needs rebuilding at x: none yet, or a move beyond skin/2."""
+    return x_built is None or np.max(np.sum((x - x_built) ** 2, axis=1)) > (0.5 * skin) ** 2
+
+
+def _repel(d, rsq, K, rc):
+    """``pair_style harmonic/cut`` on pair vectors d (k, 3) with squared lengths rsq: E = K (rc - r)^2.
+
+    Returns (mask of the pairs closer than rc, force on the first particle of each of them (N),
+    their energy (J))."""
+    on = rsq < rc * rc
+    d, rsq = d[on], rsq[on]
+    r = np.sqrt(rsq)
+    delta = rc - r
+    phi = delta * K
+    fpair = 2.0 * phi / r
+    return on, d * fpair[:, None], float(np.sum(phi * delta))
+
+
+class ContactForces:
+    """Repulsion between unbonded particles closer than r_cut (LAMMPS ``pair_style harmonic/cut``).
+
+    E = K (r_cut - r)^2, F = 2 K (r_cut - r) along the pair, K = k/2.  A Verlet list of unbonded
+    pairs within r_cut + skin (KD-tree) is rebuilt when a particle has moved more than skin/2
+    since the last build or when bonds break.
+    """
+
+    def __init__(self, model, bonds):
+        self.n = model.n_particles
+        self.K = model.contact.k / 2.0
+        self.rc = model.contact.r_cut
+        self.skin = model.skin
+        self.bonds = bonds
+        self.n_specimen = model.n_particles
+        self.x_built = None
+
+    def invalidate(self):
+        self.x_built = None
+
+    def _build(self, x):
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(x[: self.n_specimen]).query_pairs(self.rc + self.skin, output_type="ndarray").astype(np.int64)
+        if len(pairs):
+            key = pairs[:, 0] * self.n + pairs[:, 1]
+            bp = self.bonds.pairs
+            bonded = np.minimum(bp[:, 0], bp[:, 1]) * self.n + np.maximum(bp[:, 0], bp[:, 1])
+            pairs = pairs[~np.isin(key, bonded)]
+        self.i, self.j = pairs[:, 0], pairs[:, 1]
+        self.both = np.concatenate([self.i, self.j])
+        self.x_built = x.copy()
+
+    def compute(self, x, f):
+        if _stale(x, self.x_built, self.skin):
+            self._build(x)
+        if self.i.size == 0:
+            return 0.0
+        d = x[self.i] - x[self.j]
+        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        on, fi, energy = _repel(d, rsq, self.K, self.rc)
+        if not np.any(on):
+            return 0.0
+        idx = np.concatenate([self.i[on], self.j[on]])
+        for a in range(3):
+            f[:, a] += _scatter(self.n, idx, np.concatenate([fi[:, a], -fi[:, a]]))
+        return energy
+
+
+class _RigidContact:
+    """A rigid particle (index ``index`` of n_all) touching the specimen's particles (the first
+    n_particles) with E = K (r_cut - d)^2, K = k_c / 2; subclasses define d."""
+
+    def __init__(self, model, n_all, index, rigid):
+        self.n_specimen = model.n_particles
+        self.p = index
+        self.n = n_all
+        self.K = rigid.k / 2.0
+        self.rc = rigid.r_cut
+
+
+class ImpactorForces(_RigidContact):
+    """Penalty contact of a rigid particle (impactor or support) with the specimen: a specimen
+    particle closer than r_cut to its centre is pushed away along the line of centres,
+    E = K (r_cut - d)^2, K = k_c / 2 (LAMMPS ``pair_coeff 1 2`` of ``harmonic/cut``).
+    No-slip impactor (gamma_t > 0): each of those particles also feels the tangential drag
+    -gamma_t (I - n n)(v_i - V), the impactor the opposite (LAMMPS ``dpd/ext/tstat`` at T = 0 with
+    gamma_parallel = 0 and weight exponent 0, evaluated with the half-step velocities).
+    Candidates within r_cut + skin are refreshed when anything moved more than skin/2."""
+
+    def __init__(self, model, n_all, index, rigid):
+        super().__init__(model, n_all, index, rigid)
+        self.gamma_t = rigid.gamma_t
+        self.skin = model.skin
+        self.x_built = None
+
+    def compute(self, x, f, v=None):
+        if _stale(x, self.x_built, self.skin):
+            d = x[: self.n_specimen] - x[self.p]
+            self.cand = np.flatnonzero(np.sum(d * d, axis=1) < (self.rc + self.skin) ** 2)
+            self.x_built = x.copy()
+        if self.cand.size == 0:
+            return 0.0
+        d = x[self.cand] - x[self.p]
+        rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        on, fi, energy = _repel(d, rsq, self.K, self.rc)
+        if not np.any(on):
+            return 0.0
+        if self.gamma_t > 0.0 and v is not None:  # v None: statics (no motion, no drag)
+            dn = d[on] / np.sqrt(rsq[on])[:, None]
+            dv = v[self.cand[on]] - v[self.p]
+            fi = fi - self.gamma_t * (dv - dn * np.sum(dn * dv, axis=1)[:, None])
+        f[self.cand[on]] += fi
+        f[self.p] -= fi.sum(axis=0)
+        return energy
+
+
+class FlatPunchForces(_RigidContact):
+    """Penalty contact of a flat-ended cylindrical punch (an impactor of shape "flat") with the
+    specimen.  d is a particle's distance to the solid core cylinder (radius core_radius, its face
+    core_offset behind the punch face, core_length long); a particle with d < r_cut is pushed out
+    along the core's outward normal (the rim's normal points away from the nearest rim point),
+    E = K (r_cut - d)^2, K = k_c / 2: LAMMPS ``fix wall/region harmonic K sigma r_cut`` on a
+    ``region cylinder ... side out`` that moves with the impactor particle.  A particle inside the
+    core has no normal: LAMMPS stops with an error there, and so does this kernel."""
+
+    def __init__(self, model, n_all, index, punch):
+        super().__init__(model, n_all, index, punch)
+        self.R = punch.core_radius
+        self.up = -np.asarray(punch.axis, float)  # from the face into the punch
+        self.offset = punch.core_offset
+        self.length = punch.core_length
+
+    def distance(self, x):
+        """(distance to the core (m), outward unit normal (k, 3)) of the specimen particles."""
+        d = x[: self.n_specimen] - (x[self.p] + self.offset * self.up)
+        s = d @ self.up
+        q = d - np.outer(s, self.up)
+        rho = np.sqrt(np.einsum("ij,ij->i", q, q))
+        dr = np.maximum(rho - self.R, 0.0)
+        ds = np.maximum(np.maximum(-s, s - self.length), 0.0)
+        dist = np.sqrt(dr * dr + ds * ds)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cr = np.where(dr > 0.0, dr / (rho * dist), 0.0)
+            cs = np.where(ds > 0.0, np.sign(s) * ds / dist, 0.0)
+        return dist, cr[:, None] * q + cs[:, None] * self.up
+
+    def compute(self, x, f, v=None):
+        dist, n = self.distance(x)
+        on = np.flatnonzero(dist < self.rc)
+        if on.size == 0:
+            return 0.0
+        if np.any(dist[on] <= 0.0):
+            raise RuntimeError("a specimen particle went inside the flat punch's core (penetration beyond "
+                               f"{self.rc:g} m): raise impactor.edge_radius or contact_stiffness")
+        delta = self.rc - dist[on]
+        fi = (2.0 * self.K * delta)[:, None] * n[on]
+        f[on] += fi
+        f[self.p] -= fi.sum(axis=0)
+        return float(self.K * np.sum(delta * delta))
