@@ -1,5 +1,8 @@
 """Geometry with holes, fracture metrics, images and the report."""
 
+import json
+import tomllib
+
 import numpy as np
 import pytest
 
@@ -93,3 +96,29 @@ def test_report_marks_checks(poisson_runs, tmp_path):
     assert "| first break from a hole edge (m) |" in text and "PASS" in text
     assert (tmp_path / "poisson_fracture.png").stat().st_size > 10000
     assert text.count("## poisson_fracture_0") == 2
+    for name in runs:  # drawn by the report into its own folder, each embedded
+        for pic in ("fracture_density.png", "energy.png"):
+            png = tmp_path / "figures" / name / pic
+            assert png.stat().st_size > 10000 and f"(figures/{name}/{pic})" in text
+    assert "| health: energy_balance (1) |" in text
+
+
+def test_report_draws_what_each_run_supports(tmp_path):
+    """Whatever the case's outputs.images: an impact run gets its load curves, a spall run its
+    spall plane, an elastic run its energies but no fracture field."""
+    from hlpm_lammps.analysis.pictures import draw
+
+    runs = {"beam": case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
+                         'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
+                         "impactor.position=[0.02, 0.0109]", "impactor.radius=0.005", "impactor.velocity=[0.0, -50.0]",
+                         "protocol.duration=1.5e-4", "outputs.images=false"),
+            "elastic": case("wave_1d_dynamic", "interaction.breaking=false")}
+    for key, c in runs.items():
+        summary, _ = run_case(c, "lammps", tmp_path / key, progress=False)
+        info = json.loads((tmp_path / key / "model.json").read_text())
+        with open(tmp_path / key / "case.toml", "rb") as fh:
+            names = {p.name for p in draw(tmp_path / key, tmp_path / "fig" / key, summary, info, tomllib.load(fh))}
+        want = {"beam": {"fracture_density.png", "energy.png", "load_time.png", "load_deflection.png"},
+                "elastic": {"energy.png"}}[key]
+        assert names == want, key
+        assert not (tmp_path / key / "load_time.png").exists()  # the run directory is left as it was

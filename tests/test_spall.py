@@ -11,10 +11,33 @@ R0 = 2.0e-4
 
 
 @pytest.fixture(scope="module")
-def spall_runs(tmp_path_factory):
-    base = tmp_path_factory.mktemp("spall")
-    return {name: run_case(case(name), "lammps", base / name, progress=False)[0]
+def spall_base(tmp_path_factory):
+    return tmp_path_factory.mktemp("spall")
+
+
+@pytest.fixture(scope="module")
+def spall_runs(spall_base):
+    return {name: run_case(case(name), "lammps", spall_base / name, progress=False)[0]
             for name in ("spall_long_flyer", "spall_short_flyer")}
+
+
+def test_report_draws_the_spall_plane(spall_runs, spall_base, tmp_path):
+    """The spall cases set no outputs.images; the report draws their fracture field with the
+    spall plane across it, at the measured depth inside the target's rear (bottom) face."""
+    from hlpm_lammps.analysis.pictures import _spall_line
+    from hlpm_lammps.analysis.report import report
+
+    text = report([spall_base / "spall_long_flyer"], tmp_path).read_text()
+    assert (tmp_path / "figures" / "spall_long_flyer" / "fracture_density.png").stat().st_size > 10000
+    assert "(figures/spall_long_flyer/fracture_density.png)" in text
+    d = spall_base / "spall_long_flyer"
+    import json
+    import tomllib
+
+    info = json.loads((d / "model.json").read_text())
+    with open(d / "case.toml", "rb") as fh:
+        axis, y, _ = _spall_line(d, info, tomllib.load(fh), spall_runs["spall_long_flyer"]["metrics"]["spall_depth_m"])
+    assert axis == 1 and y == pytest.approx(FLYER, abs=2 * R0)  # the target's rear face is y = 0
 
 
 @pytest.mark.parametrize("name", ["spall_long_flyer", "spall_short_flyer"])

@@ -101,8 +101,9 @@ def crack_growth(log, x0, dt, bin_steps, r0):
     return out
 
 
-def fracture_image(path, frame, title, r0):
-    """PNG of the final configuration coloured by fracture density (0 intact, 1 all bonds broken)."""
+def fracture_image(path, frame, title, r0, lines=()):
+    """PNG of the final configuration coloured by fracture density (0 intact, 1 all bonds broken);
+    lines: (axis 0 or 1, coordinate m, label) drawn across it (a spall plane)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -116,11 +117,15 @@ def fracture_image(path, frame, title, r0):
     order = np.argsort(fd)
     size = max(0.5, min(20.0, 0.35 * (ax.get_window_extent().width / (w / r0)) ** 2))
     sc = ax.scatter(x[order], y[order], c=fd[order], s=size, cmap="inferno_r", vmin=0, vmax=1, linewidths=0)
+    for axis, c, label in lines:
+        (ax.axvline if axis == 0 else ax.axhline)(c, color="C0", ls="--", lw=1, label=label)
+    if lines:
+        ax.legend(fontsize=8, loc="upper right")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(title)
-    fig.colorbar(sc, ax=ax, label="fracture density (broken / intact bonds)", shrink=0.8)
+    fig.colorbar(sc, ax=ax, label="fracture density", shrink=0.8)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

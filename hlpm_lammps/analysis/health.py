@@ -81,7 +81,7 @@ def health(rundir, info, case, energy):
     bound = _speed_bound(info)
     checks = {
         "energy_balance": _check(drift, ENERGY_TOL, abs(drift) <= ENERGY_TOL, "1",
-                                 "|relative drift| of KE + PE + released - work of loads"),
+                                 "abs(relative drift) of KE + PE + released - work of loads"),
         "fastest_particle": _check(fastest, bound, fastest <= bound, "m/s",
                                    "fastest specimen particle in any frame; bound: wave speed + largest prescribed speed"),
         "walls_crossed": _check(crossed, 0, crossed == 0, "particles",

@@ -1,7 +1,9 @@
 """``hlpm report DIR ...``: report.md + PNGs, each run's metrics beside the paper's claims and the
 physics checks of docs/cases.md, pass/fail marked as measured (a failed check stays failed).
 
-Reads only run directories (summary.json, case.toml, model.json, dump, images).
+Reads run directories (summary.json, case.toml, model.json, the dumps, results.h5) and writes
+only into its own folder: report.md, and every picture each run supports (analysis/pictures.py)
+under figures/<run directory name>/.
 """
 
 import json
@@ -12,6 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from ..io.dump import first_frame
+from .pictures import draw
+
+FIGURES = "figures"  # report.md's pictures: <out>/figures/<run directory name>/*.png
+
 
 def _wave_speeds(case):
     """(bar speed sqrt(E/rho), plane-stress c_L sqrt(E / (rho (1 - nu^2)))) of the run's material, m/s."""
@@ -149,13 +155,10 @@ def report(dirs, out_dir=None):
                   "",
                   "| figure | measured | paper | check | result |", "|---|---|---|---|---|"]
         lines += rows_for(d, summary, case, info)
-        for pic in ("fracture_density.png", "load_time.png", "load_deflection.png"):
-            png = d / pic
-            if png.exists():
-                rel = Path(d.name) / png.name if d.parent.resolve() == out_dir.resolve() else png.resolve()
-                lines += ["", f"![{pic[:-4]} of {summary['case']}]({rel})"]
-                if pic == "fracture_density.png":
-                    images.append((summary["case"], png))
+        for png in draw(d, out_dir / FIGURES / d.name, summary, info, case):
+            lines += ["", f"![{png.stem} of {summary['case']}]({png.relative_to(out_dir)})"]
+            if png.name == "fracture_density.png":
+                images.append((summary["case"], png))
         lines.append("")
     poisson = [(n, p) for n, p in images if n.startswith("poisson_fracture")]
     if len(poisson) > 1:

@@ -1,0 +1,75 @@
+"""The pictures hlpm report draws for every run, whatever the case asked for: the fracture-density
+field (and a spall run's spall plane), the energy terms against time, an impact run's load curves.
+
+Drawn from the run directory's files into a folder of the report's, so the run stays as it was.
+"""
+
+import numpy as np
+
+from ..io.dump import first_frame, last_frame, read_series
+from ..loads import FACE_AXIS
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def energy_plot(path, rundir, title):
+    """KE, PE, released energy, the loads' work and the balance E = KE + PE + R - W against time."""
+    import h5py
+
+    with h5py.File(rundir / "results.h5") as h5:
+        g = h5["series"]
+        t, ke, pe = g["time_s"][:], g["kinetic_J"][:], g["potential_J"][:]
+        rel, work = g["released_by_breaks_J"][:], g["work_of_loads_J"][:]
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=120)
+    for y, label in ((ke, "kinetic"), (pe, "potential"), (rel, "released by breaks"), (work, "work of the loads"),
+                     (ke + pe + rel - work, "balance KE + PE + R - W")):
+        ax.plot(t * 1e6, y, lw=1, label=label)
+    ax.set_xlabel("time (us)")
+    ax.set_ylabel("energy (J)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _spall_line(rundir, info, case, depth):
+    """(axis, coordinate m, label) of the spall plane: depth inside the spall body's rear face."""
+    out = case["outputs"]
+    body = next(b for b in info["bodies"] if b["name"] == out["spall_body"])
+    axis, side = FACE_AXIS[out.get("spall_rear", "bottom")]
+    x0 = first_frame(rundir / "dump.lammpstrj")[2]
+    coord = np.asarray(x0["xyz"[axis]])[body["first_id"] - 1: body["last_id"]]
+    rear = coord.min() if side < 0 else coord.max()
+    return axis, rear - side * depth, f"spall plane, {depth * 1e3:.3g} mm from the rear face"
+
+
+def draw(rundir, out, summary, info, case):
+    """Every picture the run supports, into folder out; returns their paths."""
+    from .fracture import fracture_image
+    from .impact import impact_plots
+
+    out.mkdir(parents=True, exist_ok=True)
+    name, r0, paths = summary["case"], info["r0_m"], []
+    frame = last_frame(rundir / "dump.lammpstrj")
+    if frame is not None and info.get("breaking"):
+        t = frame[0] * info["dt_s"] * 1e6
+        depth = summary["metrics"].get("spall_depth_m")
+        lines = [_spall_line(rundir, info, case, depth)] if depth is not None else []
+        paths.append(out / "fracture_density.png")
+        fracture_image(paths[-1], frame, f"{name}: fracture density at t = {t:.1f} us", r0, lines)
+    if (rundir / "results.h5").exists():
+        paths.append(out / "energy.png")
+        energy_plot(paths[-1], rundir, f"{name}: energy balance")
+    if info.get("impactor") and summary["metrics"].get("contact_time_s") is not None:
+        impact_plots(out, read_series(rundir / "series.dat"), info, name, summary["metrics"])
+        paths += [out / "load_time.png", out / "load_deflection.png"]
+    return [p for p in paths if p.exists()]
