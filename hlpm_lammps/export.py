@@ -142,6 +142,24 @@ def write_extxyz(rundir, path):
     return len(frames)
 
 
+def _stepped_reader():
+    """A MemoryReader whose frames keep their own times: the last dump frame of a run whose step
+    count is no multiple of dump_every falls off the dump interval (trajectory.dt: the interval)."""
+    from MDAnalysis.coordinates.memory import MemoryReader
+
+    class SteppedReader(MemoryReader):
+        def __init__(self, *args, step_times=None, **kwargs):
+            self.step_times = np.asarray(step_times, float)
+            super().__init__(*args, **kwargs)
+
+        def _read_next_timestep(self, ts=None):
+            ts = super()._read_next_timestep(ts)
+            ts.time = float(self.step_times[ts.frame])
+            return ts
+
+    return SteppedReader
+
+
 def universe(rundir):
     """The run as an ``MDAnalysis.Universe``: data.lmp's topology, dump.lammpstrj's frames.
 
@@ -149,7 +167,7 @@ def universe(rundir):
     unit is the Angstrom, so its unit-bearing outputs - e.g. writers converting Angstrom to nm,
     or densities in Angstrom^-3 - read metres as Angstrom: convert yourself), times are in
     MDAnalysis' **ps**: ``u.trajectory.dt`` = dump interval x dt_s x 1e12, ``ts.time`` = step x
-    dt_s x 1e12 (time_s = ts.time * 1e-12).  The frames are loaded into a ``MemoryReader`` from our
+    dt_s x 1e12 (time_s = ts.time * 1e-12), the last frame's too when it falls off the interval.  The frames are loaded into a ``MemoryReader`` from our
     own parser, because the LAMMPSDUMP reader (MDAnalysis 2.11) shifts every frame by its
     shrink-wrapped box corner with no option to keep the coordinates (the only reader option,
     ``lammps_coordinate_convention``, picks x / xs / xu columns) and takes the ``dt`` it is given
@@ -165,22 +183,19 @@ def universe(rundir):
     ``u.trajectory.steps`` the frames' time steps (both on this reader only, not on copies).
     """
     import MDAnalysis as mda
-    from MDAnalysis.coordinates.memory import MemoryReader
 
     rundir, info = _run(rundir)
     frames = _frames(rundir)
     steps = np.array([f[0] for f in frames])
     every = np.diff(steps)
-    if np.any(every != (every[0] if len(every) else 0)):
-        raise CaseError(f"{rundir}: dump steps are not evenly spaced ({steps.tolist()}); MemoryReader needs one dt")
     dt_ps = float(info["dt_s"]) * 1e12
     u = mda.Universe(str(rundir / "data.lmp"), topology_format="DATA", atom_style="id resid type x y z")
     if frames[0][2].shape[0] != u.atoms.n_atoms:
         raise CaseError(f"{rundir}: dump.lammpstrj and data.lmp hold different numbers of atoms")
     x = np.stack([f[2] for f in frames])
     v = np.stack([f[3] for f in frames])
-    u.load_new(x, format=MemoryReader, velocities=v, dt=(int(every[0]) if len(every) else 1) * dt_ps,
-               time_offset=int(steps[0]) * dt_ps)
+    u.load_new(x, format=_stepped_reader(), velocities=v, dt=(int(every[0]) if len(every) else 1) * dt_ps,
+               step_times=steps * dt_ps)
     u.trajectory.fracture_density = np.stack([f[4] for f in frames])
     u.trajectory.steps = steps
     return u

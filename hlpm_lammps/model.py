@@ -154,8 +154,8 @@ def _angle_types(case, law, positions, angles):
 
 
 def _time_step(case, omega, mass, impactor):
-    """(dt, dt_stable, n_steps): dt_safety x the limit unless the case sets dt; the step count
-    rounded up to whole dump intervals (the last step is a dump frame)."""
+    """(dt, dt_stable, n_steps): dt_safety x the limit unless the case sets dt; n_steps as the
+    case asks (protocol.n_steps, or duration / dt rounded up to a whole step)."""
     dt_stable = potentials.stable_dt(omega)
     if impactor is not None and case.impactor.contact == "no_slip":
         dt_stable = no_slip_limit(case.impactor.no_slip_damping, omega)
@@ -170,8 +170,7 @@ def _time_step(case, omega, mass, impactor):
     else:
         dt = proto.dt_safety * dt_stable
     n = proto.n_steps if proto.n_steps is not None else int(math.ceil(proto.duration / dt - 1e-9))
-    every = case.outputs.dump_every
-    return dt, dt_stable, int(math.ceil(n / every) * every)
+    return dt, dt_stable, n
 
 
 def build_model(case):

@@ -130,13 +130,17 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     a, c, b = m.angles.T
     with_bonds = sum((min(x, y), max(x, y)) in intact and (min(y, z), max(y, z)) in intact for x, y, z in zip(a, c, b))
     assert len(sets["reference"]) < with_bonds
+    # every surviving angle was within the limits at the last check, the step before the last (the
+    # last step is not checked: its outputs are the run's final ones): the positions there are a
+    # run one step shorter's final ones (the same steps; only its own last check is skipped)
+    import dataclasses
+
+    x = get_engine("reference").run(dataclasses.replace(m, n_steps=m.n_steps - 1), tmp_path / "prev",
+                                    progress=False).positions
     t = r.angles
-    u, v = r.positions[t[:, 0]] - r.positions[t[:, 1]], r.positions[t[:, 2]] - r.positions[t[:, 1]]
+    u, v = x[t[:, 0]] - x[t[:, 1]], x[t[:, 2]] - x[t[:, 1]]
     th = np.degrees(np.arccos(np.sum(u * v, axis=1) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)))
-    # within the limits at the last check (the run's last step is a check step: break_every = 1)
-    # (the last step is not checked: its outputs are the run's final ones; one step moves an angle
-    # by far less than the 0.05-degree slack)
-    assert th.min() >= 57.0 - 0.05 and th.max() <= 63.0 + 0.05
+    assert th.min() >= 57.0 - 1e-9 and th.max() <= 63.0 + 1e-9
 
 
 def test_delete_one_corner_of_a_triangle():

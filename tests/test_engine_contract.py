@@ -131,15 +131,16 @@ class TestEngineContract:
     def test_series_rows_and_time(self, run, model):
         s = read_series(run.outdir / "series.dat")
         every = model.series_every
-        assert model.n_steps % every == 0
         np.testing.assert_array_equal(s["TimeStep"], np.arange(0, model.n_steps + 1, every))
         np.testing.assert_allclose(s["v_t"], s["TimeStep"] * model.dt, rtol=1e-12, atol=0)
 
     def test_dump_frames(self, run, model):
-        """n_steps / dump_every + 1 frames of every particle (rigid ones last), sorted by id, SI."""
+        """A frame every dump_every steps and at the last step, of every particle (rigid ones
+        last), sorted by id, SI."""
         every = model.dump_every
         frames = list(iter_dump(run.outdir / "dump.lammpstrj"))
-        assert [f[0] for f in frames] == list(range(0, model.n_steps + 1, every))
+        want = list(range(0, model.n_steps + 1, every))
+        assert [f[0] for f in frames] == want + ([model.n_steps] if want[-1] != model.n_steps else [])
         n_all = model.n_particles + len(model.rigid)
         for _, _, cols in frames:
             assert list(cols) == ["id", "type", "x", "y", "z", "vx", "vy", "vz", "v_fd"]

@@ -48,7 +48,7 @@ def test_extxyz_reads_back_with_ase(beam_run, tmp_path):
 
     out, info, frames = beam_run
     path = tmp_path / "run.extxyz"
-    assert write_extxyz(out, path) == len(frames) == info["n_steps"] // 100 + 1
+    assert write_extxyz(out, path) == len(frames) == -(-info["n_steps"] // 100) + 1
     back = ase.io.read(path, index=":")
     assert len(back) == len(frames)
     rigid = np.zeros(info["n_particles"] + 3, bool)

@@ -53,11 +53,12 @@ def test_impactor_on_a_spring_supported_particle(engine, tmp_path):
     m = model("wave_1d_dynamic", "geometry.bodies.0.size=[0.001]", 'loads=[{kind="fixed", where="left"}]',
               "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
               f"impactor={{mass={M}, radius=0.002, position=[0.00351, 0.0], velocity=[-0.1, 0.0], gravity=[0.0, 0.0]}}",
-              "protocol.duration=1.5e-4", "outputs.dump_every=1000", "outputs.series_every=1")
+              "protocol.duration=3.0e-4", "outputs.dump_every=1000", "outputs.series_every=1")
     get_engine(engine).run(m, tmp_path, progress=False)
     s = read_series(tmp_path / "series.dat")
     rf = _rf(s, m)
     on = np.flatnonzero(rf > 0)
+    assert rf[-1] <= 0  # the contact (from 1e-4 s, the 10-um gap closed at 0.1 m/s) ended before the run
     k, kc = m.bond_types[0].k, m.impactor.k
     ks = k * kc / (k + kc)
     assert (on[-1] - on[0] + 1) * m.dt == pytest.approx(math.pi * math.sqrt(M / ks), rel=0.01)
@@ -75,7 +76,7 @@ def test_no_slip_contact_drags_the_particle_along(engine, contact, tmp_path):
     m = model("wave_1d_dynamic", "geometry.bodies.0.size=[0.001]", 'loads=[{kind="fixed", where="left"}]',
               "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
               f"impactor={{mass={M}, radius=0.002, position=[0.00351, 0.0], velocity=[-0.1, 0.05], gravity=[0.0, 0.0],"
-              f" contact='{contact}'}}", "protocol.duration=1.5e-4", "outputs.dump_every=1000")
+              f" contact='{contact}'}}", "protocol.n_steps=1000", "outputs.dump_every=1000")
     assert (m.impactor.gamma_t > 0) == (contact == "no_slip")
     res = get_engine(engine).run(m, tmp_path, progress=False)
     vy = res.velocities[1, 1]
@@ -264,7 +265,7 @@ def test_flat_punch_on_a_rigid_wall(engine, tmp_path):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_elastic_flat_punch_conserves_energy(engine, tmp_path):
     """Breaking off: punch + plate energy conserved to 1e-4 of the largest potential energy."""
-    c = plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]")
+    c = plate("interaction.breaking=false", "impactor.velocity=[0.0, 0.0, -5.0]", "protocol.n_steps=200")  # 1.1e-4 s
     s, _ = run_case(c, engine, tmp_path / engine, progress=False)
     assert s["metrics"]["peak_load_N"] > 100.0
     e = s["energy"]

@@ -119,7 +119,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
             text = write_deck(model, outdir)
         else:
             text = render(model)
-        setup, run_cmd = split_run(text)
+        setup, run_cmd, after = split_run(text)
         n_total = int(run_cmd.split()[1])
         with _cwd(outdir):
             lmp.command("log log.lammps")
@@ -138,6 +138,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
                     bar.update(int(target) - bar.n)
             wall = time.perf_counter() - t0
             bar.close()
+            lmp.commands_string(after)  # the deck's lines after its run: the last step's frames
             x, v, bonds, angles = _final_state(lmp, model)
             for cmd in ["undump traj"] + (["undump bonds"] if model.breaking else []) + ["unfix series", "log none"]:
                 lmp.command(cmd)
@@ -231,7 +232,7 @@ def _set_up(model, outdir):
     outdir = Path(outdir).resolve()
     outdir.mkdir(parents=True, exist_ok=True)
     write_data(model, outdir / "data.lmp", model.units)
-    setup, _ = split_run(write_deck(model, outdir))
+    setup, _, _ = split_run(write_deck(model, outdir))
     lmp = new_lammps()
     try:
         with _cwd(outdir):

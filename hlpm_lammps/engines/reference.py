@@ -143,7 +143,7 @@ def run(model, outdir, *, progress=True):
         st.v += dtfm * st.f
         if step % model.series_every == 0:
             series.record(st)
-        if step % model.dump_every == 0:
+        if step % model.dump_every == 0 or step == model.n_steps:  # the last step too, as the deck
             dump.write_frame(step, st.x, st.v, field.bonds.pairs)
         if model.driver_checks and step % model.break_every == 0 and step != model.n_steps:
             if _driver_checks(model, field, st, log):

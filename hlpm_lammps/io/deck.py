@@ -249,13 +249,31 @@ def render(model):
         thermo_every=model.thermo_every,
         thermo_extra=broken_column(model).name,
         n_steps=model.n_steps,
+        final_frame="\n".join(final_frame(model)),
     )
     text = resources.files("hlpm_lammps.templates").joinpath("in.lmp").read_text()
     return Template(text).substitute(subs)
 
 
+def final_frame(model):
+    """The last step's dump frames when it is no multiple of outputs.dump_every (the dumps write
+    every dump_every steps): write_dump appends them to dump.lammpstrj and bonds.dump."""
+    if model.n_steps % model.dump_every == 0:
+        return ["# (the last step is a dump frame)"]
+    lines = ["# the last step, off the dump interval: its frames appended",
+             "write_dump      all custom dump.lammpstrj id type x y z vx vy vz v_fd "
+             "modify sort id format float %.17g append yes"]
+    if model.breaking:
+        lines.append("write_dump      all local bonds.dump c_bl[1] c_bl[2] modify append yes")
+    return lines
+
+
 def split_run(text):
-    """(setup text, run command) of a deck: the driver runs the setup, then chunks the run."""
+    """(setup text, run command, the lines after it) of a deck: the driver runs the setup, chunks
+    the run, then runs what follows it."""
     head, _, tail = text.partition(RUN_MARKER)
-    run = [ln for ln in tail.splitlines() if ln.strip().startswith("run")]
-    return head, run[0] if run else None
+    lines = tail.splitlines()
+    at = next((i for i, ln in enumerate(lines) if ln.strip().startswith("run")), None)
+    if at is None:
+        return head, None, ""
+    return head, lines[at], "\n".join(lines[at + 1:])
