@@ -87,7 +87,9 @@ def _probes_info(model):
 
 def _wall_info(load, positions):
     wall = load.wall(positions)
-    return None if wall is None else {"axis": wall[0], "side": wall[1], "position_m": wall[2]}
+    if wall is None:
+        return None
+    return {"axis": wall[0], "side": wall[1], "position_m": wall[2], "ids": (load.index + 1).tolist()}
 
 
 def _loads_info(model):

@@ -35,7 +35,8 @@ def _rundir(tmp_path, frames):
 
 X = np.array([[0.0, 0.0, 0.0], [R0, 0.0, 0.0], [0.0, R0, 0.0], [R0, R0, 0.0]])
 V = np.zeros((4, 3))
-WALL = {"kind": "fixed", "velocity_m_s": [0.0, 0.0, 0.0], "wall": {"axis": 0, "side": 1, "position_m": R0}}
+# particles 2 and 4 (x = r0) hold the face x = r0
+WALL = {"kind": "fixed", "velocity_m_s": [0.0, 0.0, 0.0], "wall": {"axis": 0, "side": 1, "position_m": R0, "ids": [2, 4]}}
 OK_ENERGY = {"relative_drift": 0.0}
 
 
@@ -77,8 +78,19 @@ def test_particle_past_a_fixed_face(tmp_path, past, ok):
     assert len(line) == (0 if ok else 1) and (ok or "walls_crossed" in line[0])
 
 
+def test_a_face_holds_only_behind_its_held_particles(tmp_path):
+    """Beyond the plane but not behind a held particle (a plug through a clamp ring's opening,
+    a fragment round a bar's end): not counted."""
+    x = X.copy()
+    x[2] = [2.0 * R0, 2.0 * R0, 0.0]  # beyond x = r0, a spacing past the held particles' y = 0, r0
+    assert health(_rundir(tmp_path, [(0, x, V)]), _info([WALL]), {}, OK_ENERGY)["checks"]["walls_crossed"]["ok"]
+    x[2] = [2.0 * R0, 1.4 * R0, 0.0]  # 0.4 r0 across from particle 4: behind it
+    assert not health(_rundir(tmp_path, [(0, x, V)]), _info([WALL]), {}, OK_ENERGY)["checks"]["walls_crossed"]["ok"]
+
+
 def test_moving_face_moves_the_wall(tmp_path):
-    moving = {"kind": "velocity", "velocity_m_s": [10.0, 0.0, 0.0], "wall": {"axis": 0, "side": 1, "position_m": R0}}
+    moving = {"kind": "velocity", "velocity_m_s": [10.0, 0.0, 0.0],
+              "wall": {"axis": 0, "side": 1, "position_m": R0, "ids": [2, 4]}}
     step = 400  # the face has moved 10 m/s x 4e-5 s = 0.4 mm = 0.4 r0
     x = X.copy()
     x[[1, 3], 0] += 10.0 * step * DT  # the loaded face, where the load puts it

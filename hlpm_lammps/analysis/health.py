@@ -10,8 +10,8 @@ them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
   particle outrunning sound is an integration blow-up, whatever fragments do;
 - ``walls_crossed``: no specimen particle, in any dump frame, more than r0/2 beyond a face held by
   a fixed or velocity load (its normal component constrained; a velocity load's face moves with
-  it), nor deeper than r0/2 inside a round rigid body (impactor nose, support) past its contact
-  zone;
+  it) behind its held particles (within r0/2 of one across the face), nor deeper than r0/2 inside
+  a round rigid body (impactor nose, support) past its contact zone;
 - ``interpenetration`` (post-fracture contact on): no two specimen particles closer than
   MIN_GAP x r0 in the last frame.
 """
@@ -49,8 +49,8 @@ def _crossings(x, t, info):
         wall = load.get("wall")
         if wall:
             face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
-            beyond = wall["side"] * (spec[:, wall["axis"]] - face)
-            count += int(np.count_nonzero(beyond > WALL_SLACK * r0))
+            beyond = np.flatnonzero(wall["side"] * (spec[:, wall["axis"]] - face) > WALL_SLACK * r0)
+            count += _behind_the_held(spec, beyond, wall, r0)
     rigid = ([info["impactor"]] if info.get("impactor") and info["impactor"]["shape"] == "round" else []) + info["supports"]
     for body in rigid:
         centre = x[body["id"] - 1]
@@ -58,6 +58,21 @@ def _crossings(x, t, info):
         d = np.linalg.norm(spec - centre, axis=1)
         count += int(np.count_nonzero(d < inner))
     return count
+
+
+def _behind_the_held(spec, beyond, wall, r0):
+    """How many of the particles ``beyond`` a held face's plane lie behind its held particles
+    (within r0/2 of one of them across the face, so between two of them at most a spacing apart):
+    a clamp ring or a bar's end row holds its plane only where its particles are (a plug punched
+    through the ring's opening has not crossed it)."""
+    if beyond.size == 0:
+        return 0
+    from scipy.spatial import cKDTree
+
+    across = [a for a in range(3) if a != wall["axis"]]
+    held = spec[np.asarray(wall["ids"]) - 1][:, across]
+    d, _ = cKDTree(held).query(spec[beyond][:, across])
+    return int(np.count_nonzero(d <= WALL_SLACK * r0))
 
 
 def _closest_pair(x, r0):

@@ -72,7 +72,7 @@ class OutputsSpec(Spec):
 
     PATH = "outputs"
 
-    dump_every: Int(100, "steps between dump frames (the run is rounded up to a whole frame)", ge=1,
+    dump_every: Int(100, "steps between dump frames (the last step is dumped too)", ge=1,
                     note="(steps)")
     series_every: Int(1, "steps between rows of series.dat", ge=1, note="(steps)")
     thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, note="(steps)")
