@@ -16,6 +16,8 @@ them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
   MIN_GAP x r0 in the last frame.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..io.dump import iter_dump
@@ -82,16 +84,35 @@ def _closest_pair(x, r0):
     return float(d[:, 1].min()) if len(x) > 1 else float("inf")
 
 
-def health(rundir, info, case, energy):
-    """The health block of summary.json for a finished run directory."""
-    n, r0 = info["n_particles"], info["r0_m"]
+@dataclass(frozen=True)
+class DumpScan:
+    """What one pass over dump.lammpstrj gives the health checks (and the analysis its last frame)."""
+
+    fastest: float  # m/s, the fastest specimen particle in any frame
+    crossed: int  # the most specimen particles past a wall in one frame
+    last: tuple | None  # (step, box, columns) of the last frame, as io.dump.iter_dump yields it
+
+
+def scan_dump(rundir, info):
+    """One pass over the run's dump frames."""
+    n = info["n_particles"]
     fastest, crossed, last = 0.0, 0, None
-    for step, _, cols in iter_dump(rundir / "dump.lammpstrj"):
+    for frame in iter_dump(rundir / "dump.lammpstrj"):
+        step, _, cols = frame
         v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
         x = np.column_stack([cols["x"], cols["y"], cols["z"]])
         fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
         crossed = max(crossed, _crossings(x, step * info["dt_s"], info))
-        last = x
+        last = frame
+    return DumpScan(fastest, crossed, last)
+
+
+def health(rundir, info, case, energy, scan=None):
+    """The health block of summary.json for a finished run directory (scan: its scan_dump, when
+    the caller has one)."""
+    n, r0 = info["n_particles"], info["r0_m"]
+    scan = scan or scan_dump(rundir, info)
+    fastest, crossed = scan.fastest, scan.crossed
     drift = energy["relative_drift"]
     bound = _speed_bound(info)
     checks = {
@@ -102,8 +123,9 @@ def health(rundir, info, case, energy):
         "walls_crossed": _check(crossed, 0, crossed == 0, "particles",
                                 f"most specimen particles in one frame beyond a held face or inside a rigid body by > {WALL_SLACK} r0"),
     }
-    if case.get("interaction", {}).get("contact") and last is not None:
-        gap = _closest_pair(last[:n], r0)
+    if case.get("interaction", {}).get("contact") and scan.last is not None:
+        cols = scan.last[2]
+        gap = _closest_pair(np.column_stack([cols["x"], cols["y"], cols["z"]])[:n], r0)
         checks["interpenetration"] = _check(gap, MIN_GAP * r0, gap >= MIN_GAP * r0, "m",
                                             "closest two specimen particles in the last frame")
     return {"ok": all(c["ok"] for c in checks.values()), "checks": checks}

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.dump import first_frame, last_frame, read_series
+from ..io.dump import first_frame, read_series
 from ..rundir import atomic_write_json
 from . import waves
 from .bonds import broken_bond_log
 from .energy import energy_balance
-from .health import health
+from .health import health, scan_dump
 from .results_h5 import write_results
 
 
@@ -90,7 +90,8 @@ def analyse(rundir, engine=None, wall_s=None):
     series = read_series(rundir / "series.dat")
     balance = energy_balance(rundir, series, info)
     log = broken_bond_log(rundir)
-    frame = last_frame(rundir / "dump.lammpstrj")
+    scan = scan_dump(rundir, info)  # the health checks' pass over the dump, which ends on its last frame
+    frame = scan.last
     metrics = _metrics(rundir, case, info, series, log, frame)
     summary = {
         "case": info["case"],
@@ -106,7 +107,7 @@ def analyse(rundir, engine=None, wall_s=None):
         "energy": balance.summary(),
         "metrics": metrics,
     }
-    summary["health"] = health(rundir, info, case, summary["energy"])
+    summary["health"] = health(rundir, info, case, summary["energy"], scan)
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame)
     atomic_write_json(rundir / "summary.json", summary)
     return summary
