@@ -15,9 +15,8 @@ import numpy as np
 
 from .base import Result
 from .. import _mpi
-from ..errors import CaseError
 from ..io.columns import series_length_powers
-from ..io.deck import render, split_run
+from ..io.deck import check_runnable, render, split_run
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -288,9 +287,7 @@ class LammpsEngine:
     name = "lammps"
 
     def check(self, model):
-        refused = model.law.lammps_refuses(model)
-        if refused:
-            raise CaseError(refused)
+        check_runnable(model)
 
     def run(self, model, outdir, *, progress=True, **options):
         return run(model, outdir, progress=progress, **options)

@@ -211,11 +211,16 @@ def _neigh_style(model):
     return "bin"
 
 
-def render(model):
-    """Return the text of in.lmp for the model (CaseError for a model LAMMPS cannot run)."""
+def check_runnable(model):
+    """CaseError for a model LAMMPS cannot run (the law's own refusal), before any deck is written."""
     refused = model.law.lammps_refuses(model)
     if refused:
         raise CaseError(refused)
+
+
+def render(model):
+    """Return the text of in.lmp for the model (CaseError for a model LAMMPS cannot run)."""
+    check_runnable(model)
     u = model.units
     skin = model.skin
     groups, loads = _load_commands(model)
