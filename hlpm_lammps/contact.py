@@ -4,7 +4,8 @@ bodies' penalty contacts (round nose, support, flat punch), LAMMPS' formulas ter
 import numpy as np
 
 
-def _scatter(n, idx, w):
+def scatter_add(n, idx, w):
+    """Per-particle sums (n,) of the values w at particle indices idx (the force kernels' scatter)."""
     return np.bincount(idx, w, minlength=n)
 
 
@@ -72,7 +73,7 @@ class ContactForces:
             return 0.0
         idx = np.concatenate([self.i[on], self.j[on]])
         for a in range(3):
-            f[:, a] += _scatter(self.n, idx, np.concatenate([fi[:, a], -fi[:, a]]))
+            f[:, a] += scatter_add(self.n, idx, np.concatenate([fi[:, a], -fi[:, a]]))
         return energy
 
 

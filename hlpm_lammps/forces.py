@@ -8,12 +8,8 @@ reference integrator, the statics/calibration and the numerical stability limit.
 
 import numpy as np
 
-from .contact import ContactForces, FlatPunchForces, ImpactorForces
+from .contact import ContactForces, FlatPunchForces, ImpactorForces, scatter_add
 
-
-
-def _scatter(n, idx, w):
-    return np.bincount(idx, w, minlength=n)
 
 
 class BondForces:
@@ -54,7 +50,7 @@ class BondForces:
         u, fbond = self._law(r, self.btype, self.K, self.r0)
         for a in range(3):
             w = d[:, a] * fbond
-            f[:, a] += _scatter(self.n, self.both, np.concatenate([w, -w]))
+            f[:, a] += scatter_add(self.n, self.both, np.concatenate([w, -w]))
         return float(np.sum(u))
 
     def energy_of(self, x, index):
@@ -148,7 +144,7 @@ class AngleForces:
         idx = np.concatenate([i1, i2, i2, i3])
         for k in range(3):
             w = np.concatenate([f1[:, k], -f1[:, k], -f3[:, k], f3[:, k]])
-            f[:, k] += _scatter(self.n, idx, w)
+            f[:, k] += scatter_add(self.n, idx, w)
         return float(np.sum(energy))
 
     def power_of(self, x, v, index):
