@@ -192,6 +192,38 @@ class AngleForces:
         return energy
 
 
+TIE = 1e-9  # relative window of r^2 within which candidate bonds tie (fix hlpm/break's TIE)
+
+
+def bond_rank(a, b):
+    """fix hlpm/break's fixed pseudo-random order of bonds: splitmix64 of (lo << 32) + hi for the
+    bonds' two LAMMPS ids (index + 1), so that tied bonds of a symmetric lattice break in
+    parallel, not one chain at a time as an order by id would make them."""
+    lo, hi = (np.minimum(a, b) + 1).astype(np.uint64), (np.maximum(a, b) + 1).astype(np.uint64)
+    with np.errstate(over="ignore"):
+        z = (lo << np.uint64(32)) + hi + np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def mutual_picks(i, j, rsq, n):
+    """Mask of the candidate bonds (i, j, r^2) that both their particles pick, by fix
+    hlpm/break's rule: each particle picks, among its candidates whose r^2 is at least
+    (1 - TIE) times its largest, the first by :func:`bond_rank` (then the lower partner); no
+    bond order, processor count or round-off in the last digits of r^2 changes the pick."""
+    p, q, r = np.concatenate([i, j]), np.concatenate([j, i]), np.concatenate([rsq, rsq])
+    largest = np.zeros(n)
+    np.maximum.at(largest, p, r)
+    near = np.flatnonzero(r >= largest[p] * (1.0 - TIE))
+    p, q = p[near], q[near]
+    order = np.lexsort((q, bond_rank(p, q), p))
+    first = order[np.r_[True, p[order][1:] != p[order][:-1]]]
+    pick = np.full(n, -1)
+    pick[p[first]] = q[first]
+    return (pick[i] == j) & (pick[j] == i)
+
+
 class ForceField:
     """All interactions of a model: compute(x) -> (f, pe); break_bonds(x) per fix bond/break."""
 
@@ -223,9 +255,9 @@ class ForceField:
     def break_bonds(self, x, v=None, half_dt=0.0):
         """One fix bond/break check per bond type, in type order; returns broken (k, 2) pairs.
 
-        A bond of type t is a candidate when r^2 > r_break^2; each particle picks its candidate
-        with the largest r^2 (ties: lowest bond index, LAMMPS' serial bond-list order); a bond
-        breaks only when it is the pick of both its particles.
+        A bond of type t is a candidate when r^2 > r_break^2; each particle picks one of its
+        candidates (:func:`mutual_picks`, fix hlpm/break's rule); a bond breaks only when it is
+        the pick of both its particles.
 
         The energy a break takes from KE + PE (added to ``released``): the bond's (and its
         angles') energy at x, plus half_dt x the power of their forces at x on the half-step
@@ -246,12 +278,7 @@ class ForceField:
             if bt.quartic is not None:  # bond_style quartic: every bond past Rc, in its force pass
                 chosen = cand
             else:
-                order = cand[np.lexsort((cand, -rsq[cand]))]
-                ranks = np.arange(order.size)
-                best = np.full(self.n, order.size)
-                np.minimum.at(best, b.i[order], ranks)
-                np.minimum.at(best, b.j[order], ranks)
-                chosen = order[(best[b.i[order]] == ranks) & (best[b.j[order]] == ranks)]
+                chosen = cand[mutual_picks(b.i[cand], b.j[cand], rsq[cand], self.n)]
             if chosen.size:
                 pairs, energy, keep = self._break(x, chosen, v, half_dt)
                 broken.append(pairs)

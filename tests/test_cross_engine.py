@@ -3,8 +3,6 @@
 Forces at step 0, then trajectories, then broken-bond sets.
 """
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -56,34 +54,32 @@ def test_broken_bond_sets_identical(name, overrides, tmp_path):
     assert br == bl
 
 
-def test_breaking_divergence_is_a_roundoff_tie(tmp_path):
-    """wave_2d_dynamic: the engines' broken sets part at one step, where a particle on the strip's
-    mirror line has two mirror-image candidate bonds whose r^2 differ only by round-off; each engine
-    picks the longer of its own, and fix bond/break breaks one bond per particle per check."""
-    m = model("wave_2d_dynamic", "outputs.dump_every=1", "protocol.n_steps=560")
+def test_mirror_image_ties_break_alike(tmp_path):
+    """wave_2d_dynamic: particles on the strip's mirror line have two mirror-image candidate bonds
+    whose r^2 differ by round-off only (each engine's own).  The pick rule (a relative 1e-9 window,
+    then a fixed order of bonds) resolves them alike: both engines log the same breaks at the same
+    steps.  (fix bond/break's rule, the longer of the two, let the engines part here.)"""
     from hlpm_lammps.analysis.bonds import broken_bond_log
 
-    get_engine("reference").run(m, tmp_path / "ref", progress=False)
-    get_engine("lammps").run(m, tmp_path / "lmp", progress=False)
-    a = {tuple(x) for x in broken_bond_log(tmp_path / "ref").tolist()}
-    b = {tuple(x) for x in broken_bond_log(tmp_path / "lmp").tolist()}
-    if a == b:
-        pytest.skip("the engines resolved every near-tie alike in this build: nothing to explain")
-    first = min(s for s, *_ in a ^ b)
-    ra = {(i, j) for s, i, j in a if s == first} - {(i, j) for s, i, j in b if s == first}
-    rb = {(i, j) for s, i, j in b if s == first} - {(i, j) for s, i, j in a if s == first}
-    assert ra and rb
-    # replay the reference to the step before and measure the competing bonds
-    m_prev = dataclasses.replace(m, n_steps=first - 1)
-    res = get_engine("reference").run(m_prev, tmp_path / "replay", progress=False)
-    x = res.positions + 0  # positions after step first-1; the check at `first` uses one more drift
-    for (i, j) in ra:
-        partners = [(p, q) for (p, q) in rb if {p, q} & {i, j}]
-        assert partners, "each divergent break shares a particle with the other engine's choice"
-        (p, q) = partners[0]
-        r1 = np.sum((x[i - 1] - x[j - 1]) ** 2)
-        r2 = np.sum((x[p - 1] - x[q - 1]) ** 2)
-        assert abs(r1 - r2) / r1 < 1e-10
-        y_mid = 0.5 * (m.positions[:, 1].min() + m.positions[:, 1].max())
-        shared = ({i, j} & {p, q}).pop()
-        assert abs(m.positions[shared - 1, 1] - y_mid) < 1e-9
+    m = model("wave_2d_dynamic", "protocol.n_steps=600")
+    run_both(m, tmp_path)
+    a, b = ({tuple(x) for x in broken_bond_log(tmp_path / e).tolist()} for e in ("reference", "lammps"))
+    assert len(a) > 500 and a == b
+
+
+def test_pick_rule_ignores_bond_order_and_last_digits():
+    """mutual_picks: a particle with two tied candidates picks the same one whatever the order of
+    the bond list and whichever carries the larger r^2 by less than the window; a candidate longer
+    by more than the window wins."""
+    from hlpm_lammps.forces import TIE, bond_rank, mutual_picks
+
+    # particle 0 between 1 and 2, both bonds stretched alike; 1 and 2 have no other candidate
+    i, j = np.array([0, 0]), np.array([1, 2])
+    first = 1 if bond_rank(np.array([0]), np.array([1]))[0] < bond_rank(np.array([0]), np.array([2]))[0] else 2
+    for rsq in ([1.0, 1.0], [1.0, 1.0 + 0.1 * TIE], [1.0 + 0.1 * TIE, 1.0]):
+        for order in ([0, 1], [1, 0]):
+            hit = mutual_picks(i[order], j[order], np.array(rsq)[order], 3)
+            assert {int(j[order][k]) for k in np.flatnonzero(hit)} == {first}
+    longer = 3 - first  # the other one, longer by 10 windows, wins
+    rsq = np.where(j == longer, 1.0 + 10 * TIE, 1.0)
+    assert set(j[mutual_picks(i, j, rsq, 3)].tolist()) == {longer}

@@ -10,7 +10,9 @@ the work at the default dt, -3.0e-6 at 0.05 and -8.6e-7 at 0.025 x the limit.
 
 from hlpm_lammps.runner import run_case
 
-from conftest import case
+import pytest
+
+from conftest import case, small_fracture
 
 
 def _balance(tmp_path, dt_safety, *extra):
@@ -40,3 +42,25 @@ def test_elastic_run_balances(tmp_path):
     s, _ = run_case(c, "reference", tmp_path / "elastic", progress=False)
     e = s["energy"]
     assert abs(e["final_J"] - e["initial_J"]) / e["work_of_loads_J"] < 1e-3
+
+
+def test_lammps_counts_removals_as_the_reference_does(tmp_path):
+    """A breaking run with angles (small_fracture: the alpha-beta plate, nu = 0.21): fix
+    hlpm/break breaks the reference engine's bonds at the same steps, and its count of what the
+    bonds and their angles took (energy plus half kick) equals the reference engine's to 1e-6
+    (the engines' trajectories agree to ~1e-12 over this run; the angles' half kick is a central
+    difference with a relative error ~1e-10); LAMMPS' balance then closes as the reference's
+    (series every step: the work of the pulled edges is a trapezoid sum over series rows, and
+    every 10 steps it misses 14 % of the breaking plate's ringing)."""
+    from hlpm_lammps.analysis.bonds import broken_bond_log
+
+    c = small_fracture("outputs.series_every=1")
+    out = {e: run_case(c, e, tmp_path / e, progress=False)[0] for e in ("reference", "lammps")}
+    assert out["lammps"]["n_angles"] > 0 and out["lammps"]["bonds_broken"] > 50
+    logs = [{tuple(r) for r in broken_bond_log(tmp_path / e).tolist()} for e in ("reference", "lammps")]
+    assert logs[0] == logs[1]
+    ref, lmp = out["reference"]["energy"], out["lammps"]["energy"]
+    assert lmp["released_method"].startswith("exact")
+    assert lmp["released_by_breaks_J"] == pytest.approx(ref["released_by_breaks_J"], rel=1e-6)
+    assert lmp["relative_drift"] == pytest.approx(ref["relative_drift"], abs=1e-6)
+    assert abs(lmp["relative_drift"]) < 1e-2

@@ -121,12 +121,12 @@ class TestEngineContract:
             assert Case.from_dict(tomllib.load(fh)) == run.case
 
     def test_series_header(self, run, model):
-        """TimeStep, then model.json's series_columns; the reference engine appends `released`
-        (the exact energy of its broken bonds and angles, J)."""
+        """TimeStep, then model.json's series_columns, the same on both engines (a breaking run's
+        v_released among them: the exact energy its removals took, J)."""
         info = json.loads((run.outdir / "model.json").read_text())
         assert info["series_columns"] == series_names(model)
-        extra = ["released"] if run.engine == "reference" else []
-        assert list(read_series(run.outdir / "series.dat")) == ["TimeStep"] + info["series_columns"] + extra
+        assert ("v_released" in info["series_columns"]) == model.breaking  # no quartic law among these
+        assert list(read_series(run.outdir / "series.dat")) == ["TimeStep"] + info["series_columns"]
 
     def test_series_rows_and_time(self, run, model):
         s = read_series(run.outdir / "series.dat")

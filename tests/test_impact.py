@@ -318,21 +318,20 @@ def test_first_break_metric_counts_from_contact():
 
 def test_lammps_break_energy_type_by_type(tmp_path):
     """The 3D plate's two bond types hold different energies at r_break (diagonals: twice the
-    edges'); hlpm analyse finds the broken bonds' types in data.lmp (the reference's identical
-    broken set, type by type) and LAMMPS' energy balance closes to 1e-4 (measured 4e-6; counting
-    every break at the first type's energy, as before, leaves 2.3e-3)."""
+    edges'): both engines break the same bonds at the same steps, fix hlpm/break's count of
+    what they took equals the reference engine's to 1e-9, and LAMMPS' balance closes to 1e-4."""
     from hlpm_lammps import build_model
-    from hlpm_lammps.analysis.bonds import broken_by_type
+    from hlpm_lammps.analysis.bonds import broken_bond_log
 
     c = plate("impactor.velocity=[0.0, 0.0, -10.0]", "protocol.duration=1.5e-4")
     out = {e: run_case(c, e, tmp_path / e, progress=False) for e in ENGINES}
     m = build_model(c)
     gone = broken(m, out["reference"][1])
     btype = {tuple(b): t for b, t in zip(m.bonds.tolist(), m.bond_type.tolist())}
-    n = np.bincount([btype[b] for b in gone], minlength=2)
-    assert n.min() > 100
-    np.testing.assert_array_equal(broken_by_type(tmp_path / "lammps", 2), n)
-    e = out["lammps"][0]["energy"]
-    assert e["released_by_breaks_J"] == pytest.approx(
-        sum(n[t] * 0.5 * bt.k * (bt.r_break - bt.r0) ** 2 for t, bt in enumerate(m.bond_types)), rel=1e-12)
-    assert abs(e["relative_drift"]) < 1e-4
+    assert np.bincount([btype[b] for b in gone], minlength=2).min() > 100
+    logs = [{tuple(r) for r in broken_bond_log(tmp_path / e).tolist()} for e in ENGINES]
+    assert logs[0] == logs[1] and len(logs[0]) == len(gone)
+    e_ref, e_lmp = (out[e][0]["energy"] for e in ENGINES)
+    assert e_lmp["released_method"].startswith("exact")
+    assert e_lmp["released_by_breaks_J"] == pytest.approx(e_ref["released_by_breaks_J"], rel=1e-9)
+    assert abs(e_lmp["relative_drift"]) < 1e-4

@@ -14,7 +14,7 @@ from hlpm_lammps.analysis.run import analyse
 from hlpm_lammps.case import Case
 from hlpm_lammps.runner import run_case, write_deck
 
-from conftest import BIN, case, case_path, hlpm_env, plate
+from conftest import BIN, SMALL_FRACTURE, case, case_path, hlpm_env, plate
 
 PHYSICS_KEYS = ("case", "n_particles", "n_bonds", "n_angles", "n_steps", "dt_s", "dt_stable_s", "bonds_broken")
 
@@ -137,3 +137,24 @@ def test_every_case_round_trips(name):
     back as the same case."""
     c = case(name)
     assert Case.from_dict(c.to_dict()).to_dict() == c.to_dict()
+
+
+@pytest.mark.mpi
+def test_mpiexec_fracture_with_angles_and_contact_matches_serial(tmp_path):
+    """fix hlpm/break under `mpiexec -n 2 hlpm run` (the small alpha-beta plate: angles, contact):
+    the same breaks at the same steps, and the same energy taken by them, as the serial run."""
+    outs = {}
+    for n in (1, 2):
+        out = tmp_path / f"np{n}"
+        cmd = [str(BIN / "hlpm"), "run", str(case_path("poisson_fracture_021")), "--out", str(out), "--quiet"]
+        cmd += [a for s in SMALL_FRACTURE for a in ("--set", s)]
+        if n == 2:
+            cmd = [str(BIN / "mpiexec"), "-n", "2", *cmd]
+        p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env())
+        assert p.returncode == 0, p.stderr[-2000:]
+        outs[n] = json.loads(p.stdout.strip().splitlines()[-1])
+    assert outs[1]["bonds_broken"] > 50 and outs[1]["n_angles"] > 0
+    logs = [(tmp_path / f"np{n}" / "broken_bonds.dat").read_text() for n in (1, 2)]
+    assert logs[0] == logs[1]
+    e1, e2 = outs[1]["energy"], outs[2]["energy"]
+    assert e2["released_by_breaks_J"] == pytest.approx(e1["released_by_breaks_J"], rel=1e-9)

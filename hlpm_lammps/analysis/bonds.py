@@ -1,4 +1,5 @@
-"""The broken bonds of a run, read from the record its engine left (broken_bonds.dat or bonds.dump)."""
+"""The broken bonds of a run, read from the record its engine left (broken_bonds.dat, or bonds.dump
+where LAMMPS' bond_style quartic broke them)."""
 
 import numpy as np
 
@@ -6,8 +7,10 @@ import numpy as np
 def broken_bond_log(rundir):
     """(k, 3) int array: step, id1, id2 with id1 < id2.
 
-    reference engine: the exact step of each break (broken_bonds.dat).  LAMMPS: the first
-    dump step at which the bond is missing from bonds.dump (resolution: outputs.dump_every).
+    Both engines log the exact step of each break (broken_bonds.dat: the reference engine, and
+    fix hlpm/break with the LAMMPS driver's compression check).  bond_style quartic breaks bonds
+    without a log: there, the first dump step at which the bond is missing from bonds.dump
+    (resolution: outputs.dump_every).
     """
     ref = rundir / "broken_bonds.dat"
     if ref.exists():

@@ -1,19 +1,16 @@
 """Energy bookkeeping of a run from its series.dat (summary.json's energy entry).
 
 E(t) = KE + PE + R(t) - W(t) (docs/physics.md#energy-balance).  R is what the removals took from
-KE + PE: the reference engine counts it (its ``released`` column: each break's bond and angle
-energy at the check plus dt/2 x their forces' power on the half-step velocities, the half kick
-they no longer give); LAMMPS' fix bond/break deletes a bond without reporting anything, so for a
-LAMMPS run R is estimated as the energy a bond holds at r_break, type by type (model.json
-break_energy_J: k/2 (r_break - r0)^2, a table's U(r_break) - U(r0), a quartic's U0), per broken
-bond: a bond that breaks at its first check crossed r_break somewhere in that step, and its
-energy there stands for the energy-plus-half-kick on average.  Bonds held past their threshold
-(fix bond/break breaks one bond per atom per check) hold more than counted, and the angles
-removed with a bond are not counted.  W is the work of the loads: tractions through the
-``fix addforce`` energy (-sum x.F, relative to its initial value), prescribed velocities through
-the constraint force (minus the internal force on the group, whose sum ``fix setforce`` reports)
-times the velocity, integrated by the trapezoid rule over series samples.  relative_drift is
-(E_final - E_initial) / max over the run of (KE + PE).
+KE + PE, counted by both engines at each removal (series column v_released): the bond's and its
+angles' energy at the check positions plus dt/2 x the power of their forces on the half-step
+velocities, the second half kick they no longer give (LAMMPS: fix hlpm/break, hlpm_lammps/native;
+the driver's compression and angle checks add theirs, v_edriver).  bond_style quartic breaks
+bonds inside LAMMPS' force pass without reporting them: there R is estimated as the energy a
+bond holds at r_break, type by type (model.json break_energy_J), per broken bond.  W is the work
+of the loads: tractions through the ``fix addforce`` energy (-sum x.F, relative to its initial
+value), prescribed velocities through the constraint force (minus the internal force on the
+group, whose sum ``fix setforce`` reports) times the velocity, integrated by the trapezoid rule
+over series samples.  relative_drift is (E_final - E_initial) / max over the run of (KE + PE).
 """
 
 from dataclasses import dataclass
@@ -22,6 +19,7 @@ import numpy as np
 
 from .bonds import broken_by_type
 
+EXACT = "exact: energy at removal plus the half kick it no longer gives (both engines)"
 DEFINITION = "KE + PE + energy released by breaks - work of the loads; drift relative to max(KE + PE)"
 
 
@@ -69,7 +67,7 @@ def external_work(series, info):
 
 
 def break_energy_per_bond(rundir, info):
-    """(J per broken bond, how) for LAMMPS' fix bond/break breaks, counted at r_break: each type's
+    """(J per broken bond, how) for bond_style quartic's breaks on LAMMPS, counted at r_break: each type's
     energy there (model.json break_energy_J), weighted by the types of the bonds broken by the end
     (exact at the end; the mix is taken as constant in between)."""
     how = "estimated: each type's energy at r_break per broken bond"
@@ -85,19 +83,15 @@ def break_energy_per_bond(rundir, info):
 
 
 def released_energy(rundir, series, info):
-    """(R per series row in J, how it was counted): exact on the reference engine (its released
-    column); on LAMMPS the broken count times the energy per bond at r_break, plus what the
-    driver's compression and angle checks removed (counted exactly by the driver)."""
-    if "released" in series:
-        return series["released"], "exact (reference engine: energy at removal plus the half kick it no longer gives)"
+    """(R per series row in J, how it was counted): exact where the run counted its removals (the
+    v_released column of both engines; a reference run of a quartic law writes it as "released");
+    for bond_style quartic on LAMMPS, which breaks bonds without reporting them, the broken count
+    times the energy per bond at r_break."""
+    for name in ("v_released", "released"):
+        if name in series:
+            return series[name], EXACT
     per_bond, how = break_energy_per_bond(rundir, info)
-    released = series[info["series_columns"][3]] * per_bond  # deck.broken_column
-    if "v_edriver" in series:
-        released = released + series["v_edriver"]
-        if "v_ncomp" in series:
-            released = released - series["v_ncomp"] * per_bond
-        how += "; exact for the bonds and angles the compression and angle checks removed"
-    return released, how
+    return series[info["series_columns"][3]] * per_bond, how  # deck.broken_column
 
 
 def energy_balance(rundir, series, info):

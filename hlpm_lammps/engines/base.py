@@ -4,7 +4,8 @@ An engine runs a complete :class:`~hlpm_lammps.model.Model` into a run directory
 :class:`Result`.  The directory then holds, whatever the engine (docs/outputs.md): data.lmp,
 series.dat (the columns of :func:`hlpm_lammps.io.columns.series_columns`, SI), dump.lammpstrj
 (``id type x y z vx vy vz v_fd``, SI, sorted by id) and, when bonds can break, a record of the
-broken bonds (bonds.dump on LAMMPS, broken_bonds.dat on the reference engine).
+broken bonds: broken_bonds.dat, the step and ids of each break (on LAMMPS also bonds.dump, the
+intact bonds at each dump step).
 """
 
 from dataclasses import dataclass

@@ -15,8 +15,9 @@ import numpy as np
 
 from .base import Result
 from .. import _mpi
-from ..io.columns import series_length_powers
-from ..io.deck import check_runnable, render, split_run
+from ..io.columns import counts_released, series_length_powers
+from ..native import copy_plugin
+from ..io.deck import BREAK_LOG, check_runnable, render, split_run
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -45,10 +46,13 @@ def new_lammps(log=None, screen=False):
 
 
 def write_deck(model, outdir):
-    """in.lmp (and bonds.table for tabulated laws) into outdir; returns the deck text."""
+    """in.lmp (and bonds.table for tabulated laws, hlpm_break.so for breaking runs) into outdir;
+    returns the deck text."""
     text = render(model)
     if model.law.tabulated:
         model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
+    if counts_released(model):
+        copy_plugin(outdir)
     (Path(outdir) / "in.lmp").write_text(text)
     return text
 
@@ -72,11 +76,15 @@ class _DriverChecks:
         self.lmp, self.model = lmp, model
         self.n_crushed, self.energy = 0, 0.0
 
-    def __call__(self):
-        """Run both checks; whether the topology changed (the next run must set up again)."""
+    def __call__(self, step):
+        """Run both checks after ``step``; whether the topology changed (the next run must set
+        up again).  Crushed bonds are appended to broken_bonds.dat, as the fix logs its breaks."""
         lmp, model = self.lmp, self.model
         x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3), "length")
-        k, e1 = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0)
+        k, e1, pairs = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0, ())
+        if k and lmp.extract_setting("world_rank") == 0:
+            with open(BREAK_LOG, "a") as fh:
+                fh.writelines(f"{step} {a} {b}\n" for a, b in sorted(map(sorted, pairs)))
         c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
         if not (k or c):
             return False
@@ -131,7 +139,7 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
                 pre = "no"
                 # the checks follow every check step but the last (whose outputs are final)
-                if checks and target % model.break_every == 0 and target != n_total and checks():
+                if checks and target % model.break_every == 0 and target != n_total and checks(int(target)):
                     pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 if target - bar.n >= max(1, n_total // 100) or target == n_total:
                     bar.update(int(target) - bar.n)
@@ -173,10 +181,11 @@ def _delete(lmp, commands, last_special):
 def _crush(lmp, model, x):
     """The compression check: delete every bond shorter than its type's r_compress, and the angles
     on it, as fix bond/break would (all ranks gather the same bonds and positions and issue the
-    same commands).  Returns how many bonds, and the energy (J) they and their angles held."""
+    same commands).  Returns how many bonds, the energy (J) they and their angles held, and their
+    (id1, id2) pairs."""
     tb = _bonds(lmp)
     if not len(tb):
-        return 0, 0.0
+        return 0, 0.0, ()
     rc = np.array([np.nan] + [np.nan if bt.r_compress is None else bt.r_compress for bt in model.bond_types])
     d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
     rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
@@ -194,7 +203,7 @@ def _crush(lmp, model, x):
         energy += float(np.sum(e))
         _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[on].tolist()], last_special=False)
     _delete(lmp, [(f"{i} {j}", f"bond {t}") for t, i, j in tb[hit].tolist()], last_special=True)
-    return int(hit.size), energy
+    return int(hit.size), energy, tb[hit, 1:].tolist()
 
 
 def _clip_angles(lmp, model, x):

@@ -6,11 +6,11 @@ Velocity Verlet in the order LAMMPS' ``fix nve`` uses:
 
 Forces: every interaction of the model (forces.ForceField: bonds of any law, angular terms,
 contact, rigid bodies, LAMMPS' formulas term by term), then tractions are added and constrained
-components zeroed (``fix addforce`` then ``fix setforce``).  Breaking follows ``fix bond/break`` (post_integrate): a bond of type t is a
-candidate when r^2 > r_break^2; each particle picks its candidate with the largest r^2 (ties: the
-lowest bond index, which is LAMMPS' serial bond-list order); a bond breaks only when both of its
-particles picked it, so a particle loses at most one bond of each type per check.  Under MPI
-LAMMPS' tie order can differ; exact ties need a symmetric lattice under a symmetric load.
+components zeroed (``fix addforce`` then ``fix setforce``).  Breaking follows ``fix hlpm/break`` (post_integrate, hlpm_lammps/native): a bond of type t is a
+candidate when r^2 > r_break^2; each particle picks its candidate with the largest r^2, a tie
+(within a relative 1e-9) going to the lowest partner id; a bond breaks only when both of its
+particles picked it, so a particle loses at most one bond of each type per check.  The rule
+depends on no bond order, so serial and MPI runs of LAMMPS pick as this engine does.
 """
 
 import time

@@ -6,13 +6,17 @@ import numpy as np
 from ..io.columns import RELEASED, series_columns
 from ..io.dump import write_dump_frame, write_series
 
+EXTRA_RELEASED = "released"
+
 
 class SeriesReporter:
     """One value per series column from the integrator's state; rows kept until written."""
 
     def __init__(self, model, mass):
         self.model, self.mass = model, mass
-        self.columns = [c.name for c in series_columns(model)] + [RELEASED.name]
+        names = [c.name for c in series_columns(model)]
+        # a deck that does not count its removals (bond_style quartic): the exact count as an extra column
+        self.columns = names + ([EXTRA_RELEASED] if model.breaking and RELEASED.name not in names else [])
         self.rows = []
         axes = "xyz"[: 3 if model.dimension == 3 else 2]
         self._probes = [(f"v_pr{p}", pr.index, pr.position) for p, pr in enumerate(model.probes)]
@@ -24,7 +28,7 @@ class SeriesReporter:
         m, x, v, f = self.model, state.x, state.v, state.f
         vals = {"v_t": state.step * m.dt, "c_ekin": 0.5 * float(np.sum(self.mass[:, None] * v * v)),
                 "c_epot": state.pe, "v_ncomp": state.n_crushed, "v_edriver": state.field.released_driver,
-                "released": state.field.released, **state.load_sums}
+                RELEASED.name: state.field.released, EXTRA_RELEASED: state.field.released, **state.load_sums}
         vals["f_brk[2]"] = vals["v_nbroken"] = vals["v_nobreak"] = state.n_broken
         for name, j, x0 in self._probes:
             for a, ax in enumerate(self._axes):

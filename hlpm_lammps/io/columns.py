@@ -94,10 +94,17 @@ def series_columns(model):
              Column("c_epot", "energy", "potential energy"), broken_column(model)]
             + load_columns(model) + probe_columns(model) + impactor_columns(model)
             + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
-            + ([Column("v_edriver", "energy", "energy removed by the driver's checks")] if model.driver_checks else []))
+            + ([Column("v_edriver", "energy", "energy removed by the driver's checks")] if model.driver_checks else [])
+            + ([RELEASED] if counts_released(model) else []))
 
 
-RELEASED = Column("released", "energy", "energy the broken bonds and their angles held (reference engine, exact)")
+RELEASED = Column("v_released", "energy", "energy the removals took from KE + PE so far (exact, both engines)")
+
+
+def counts_released(model):
+    """Whether the deck counts the energy of its removals (fix hlpm/break; bond_style quartic,
+    which breaks bonds itself, does not, and hlpm analyse estimates it)."""
+    return model.breaking and model.law.break_lines(model) is None
 
 
 def series_names(model):

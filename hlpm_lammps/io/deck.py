@@ -12,6 +12,9 @@ import numpy as np
 
 from .. import __version__
 from ..errors import CaseError
+from ..native import PLUGIN_FILE, SOURCE
+
+BREAK_LOG = "broken_bonds.dat"  # every break's step and ids, both engines
 from ..units import deck_number
 from .columns import broken_column, impactor_columns, probe_columns, series_names
 
@@ -183,12 +186,21 @@ def _break_commands(model):
     breaks = []
     if not model.breaking:
         return ["variable        nobreak equal 0"]
+    breaks.append(f"# fix hlpm/break (its source: hlpm_lammps/native/{SOURCE}): fix bond/break's check plus an exact")
+    breaks.append("# count of the energy each removal takes (vector [3]); hlpm builds it and copies it here")
+    breaks.append(f"plugin          load ./{PLUGIN_FILE}")
+    contact = "" if model.contact is None else f" contact {deck_number(model.contact.r_cut, 'length', model.units)}"
+    names = []
     for t, bt in enumerate(model.bond_types):
         name = "brk" if t == 0 else f"brk{t + 1}"
+        names.append(name)
         r_break = deck_number(bt.r_break, "length", model.units)
-        breaks.append(f"fix             {name} all bond/break {model.break_every} {t + 1} {r_break}")
+        log = f" {'log' if t == 0 else 'append'} {BREAK_LOG}"
+        breaks.append(f"fix             {name} all hlpm/break {model.break_every} {t + 1} {r_break}{contact}{log}")
     if model.driver_checks:
         breaks.append("variable        edriver equal 0.0  # J held by what the driver's checks removed (set by it)")
+    terms = [f"f_{name}[3]" for name in names] + (["v_edriver"] if model.driver_checks else [])
+    breaks.append(f"variable        released equal {'+'.join(terms)}  # energy the removals took from KE + PE")
     if model.angle_limits is not None:
         lo, hi = (math.degrees(a) for a in model.angle_limits)
         breaks.append(f"# angle limits [{lo:g}, {hi:g}] deg: the Python driver deletes the angles outside them after")

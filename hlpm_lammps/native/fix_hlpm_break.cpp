@@ -1,0 +1,542 @@
+// fix ID group hlpm/break Nevery btype Rmax [contact Rc]
+//
+// The bond-breaking check of hlpm_lammps (docs/physics.md#breaking), a LAMMPS plugin that takes
+// the place of fix bond/break with the same rule, plus an exact count of what each removal takes
+// from KE + PE, and without fix bond/break's costs on every break (a scan of every owned atom's
+// special list per broken bond, and a neighbour-list rebuild).
+//
+// Every Nevery steps, after the drift (post_integrate), a bond of type btype between two atoms
+// of the group is a candidate when r^2 > Rmax^2.  Each atom picks, among its candidates whose r^2
+// is within a relative 1e-9 of its largest, the first in a fixed pseudo-random order of bonds
+// (rank(): a hash of the two IDs), a rule that no bond order, processor count or round-off in
+// the last digits changes; a bond breaks when both of its atoms picked it, so an atom loses at
+// most one bond of this type per check.  The angles
+// on a broken bond go with it.
+//
+// Energy: each removal adds to vector element 3 the bond's (and its angles') energy at the check
+// positions plus dt/2 times the power of their forces on the half-step velocities (the second
+// half kick those forces no longer give).  Bond forces are the bond style's own (Bond::single);
+// an angle's power is -dU/dt along the atoms' relative velocities, by a central difference of
+// Angle::single over a displacement of 1e-6 of the arm length (relative error ~1e-10).
+//
+// The broken bond and angles are taken out of the atoms' topology and out of the neighbour
+// bond and angle lists in place, and the two atoms out of each other's 1-2 special list (the
+// fix requires special_bonds weights of 1 for 1-3 and 1-4, so that LAMMPS stores no 1-3 or 1-4
+// neighbours).  No rebuild follows, unless a broken pair is within the contact cut-off Rc
+// (keyword contact): the pair lists leave out bonded pairs, so a broken pair has no contact
+// term until the next rebuild; the fix checks every broken pair since the last rebuild at every
+// step and forces a rebuild the step one comes within Rc, so that its contact force is never
+// missed.
+//
+// log FILE (append FILE): each broken bond as a line "step id1 id2" (id1 < id2), a new file (or
+// appended to one, for the fixes of further bond types), written by rank 0 at each check.
+//
+// Vector (global, intensive): [1] bonds broken at this step, [2] bonds broken so far,
+// [3] energy the removals took so far (energy units), [4] angles removed so far.
+//
+// Built by hlpm_lammps (hlpm_lammps/plugin.py) against the headers of the LAMMPS it runs with.
+
+#include "angle.h"
+#include "atom.h"
+#include "bond.h"
+#include "comm.h"
+#include "error.h"
+#include "fix.h"
+#include "force.h"
+#include "memory.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <mpi.h>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+
+constexpr double TIE = 1e-9;     // relative r^2 window within which candidates tie
+constexpr double STEP = 1e-6;    // central-difference displacement, in arm lengths
+
+class FixHlpmBreak : public Fix {
+ public:
+  FixHlpmBreak(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    const char *usage = "Illegal fix hlpm/break command: fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE]";
+    if (narg < 6 || narg % 2) error->all(FLERR, usage);
+    nevery = std::atoi(arg[3]);
+    btype = std::atoi(arg[4]);
+    double rmax = std::atof(arg[5]);
+    if (nevery <= 0 || rmax <= 0.0) error->all(FLERR, "fix hlpm/break: Nevery and Rmax must be > 0");
+    if (btype < 1 || btype > atom->nbondtypes) error->all(FLERR, "fix hlpm/break: invalid bond type");
+    cutsq = rmax * rmax;
+    contactsq = -1.0;
+    logfile = nullptr;
+    for (int iarg = 6; iarg < narg; iarg += 2) {
+      if (std::strcmp(arg[iarg], "contact") == 0) {
+        double rc = std::atof(arg[iarg + 1]);
+        contactsq = rc * rc;
+      } else if (std::strcmp(arg[iarg], "log") == 0 || std::strcmp(arg[iarg], "append") == 0) {
+        bool fresh = arg[iarg][0] == 'l';
+        if (comm->me == 0) {
+          if (fresh) {
+            FILE *head = std::fopen(arg[iarg + 1], "w");
+            if (head) {
+              std::fputs("# step id1 id2 (bond broken at this step; ids 1-based)\n", head);
+              std::fclose(head);
+            }
+          }
+          logfile = std::fopen(arg[iarg + 1], "a");  // O_APPEND: other writers (the driver) may append too
+          if (!logfile) error->one(FLERR, "fix hlpm/break: cannot open its log file");
+        }
+        logging = 1;
+      } else error->all(FLERR, usage);
+    }
+    if (atom->molecular != Atom::MOLECULAR) error->all(FLERR, "fix hlpm/break needs a molecular atom style");
+    force_reneighbor = 1;
+    next_reneighbor = -1;
+    vector_flag = 1;
+    size_vector = 4;
+    global_freq = 1;
+    extvector = 0;
+    comm_forward = 4;
+    comm_reverse = 1;
+    nmax = 0;
+    best = nullptr;
+    partner = nullptr;
+    vel = nullptr;
+    nstep = 0;
+    laststep = -1;
+    ntotal = nangles = 0;
+    released = 0.0;
+    seen = -1;
+  }
+
+  ~FixHlpmBreak() override
+  {
+    memory->destroy(best);
+    memory->destroy(partner);
+    memory->destroy(vel);
+    if (logfile) std::fclose(logfile);
+  }
+
+  int setmask() override { return POST_INTEGRATE; }
+
+  void post_integrate() override
+  {
+    bigint step = update->ntimestep;
+    bool check = (step % nevery == 0);
+    if (neighbor->lastcall != seen) pending.clear();  // a rebuild has put every pending pair in the pair lists
+    seen = neighbor->lastcall;
+    if (!check) {
+      if (contactsq < 0.0) return;
+      int mine = pending.empty() ? 0 : 1, any = 0;
+      MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+      if (!any) return;
+      comm->forward_comm();  // current ghost positions (the Verlet comm comes after post_integrate)
+      watch_contact();
+      return;
+    }
+    comm->forward_comm();
+    grow();
+    int nall = atom->nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) {
+      best[i] = 0.0;
+      partner[i] = 0;
+    }
+    double **x = atom->x;
+    tagint *tag = atom->tag;
+    int **bondlist = neighbor->bondlist;
+    int nbondlist = neighbor->nbondlist;
+
+    // pass 1: each atom's largest candidate r^2
+    int ncand = 0;
+    for (int n = 0; n < nbondlist; n++) {
+      double rsq;
+      if (!candidate(bondlist[n], rsq)) continue;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      best[i1] = std::max(best[i1], rsq);
+      best[i2] = std::max(best[i2], rsq);
+      ncand++;
+    }
+    int anycand = 0;
+    MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
+    if (!anycand) {
+      if (contactsq >= 0.0) watch_contact();
+      return;
+    }
+    commflag = 1;
+    if (force->newton_bond) comm->reverse_comm(this);
+    comm->forward_comm(this);
+
+    // pass 2: each atom's pick, the lowest partner ID among its near-largest candidates
+    for (int n = 0; n < nbondlist; n++) {
+      double rsq;
+      if (!candidate(bondlist[n], rsq)) continue;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      if (rsq >= best[i1] * (1.0 - TIE)) pick(i1, tag[i2]);
+      if (rsq >= best[i2] * (1.0 - TIE)) pick(i2, tag[i1]);
+    }
+    commflag = 2;
+    if (force->newton_bond) comm->reverse_comm(this);
+    int nlocal = atom->nlocal;
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < 3; k++) vel[i][k] = atom->v[i][k];
+    comm->forward_comm(this);  // picks and half-step velocities to the ghosts
+
+    // pass 3: remove the mutual picks and the angles on them, counting what they held
+    double half_dt = 0.5 * update->dt;
+    int newton = force->newton_bond;
+    double mine[3] = {0.0, 0.0, 0.0};  // energy, bonds, angles
+    for (int n = 0; n < nbondlist;) {
+      double rsq;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      if (!candidate(bondlist[n], rsq) || !mutual(i1, i2)) {
+        n++;
+        continue;
+      }
+      double w = newton ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
+      double fbond = 0.0;
+      double e = force->bond->single(bondlist[n][2], rsq, i1, i2, fbond);
+      double power = 0.0;
+      for (int k = 0; k < 3; k++) power += fbond * (x[i1][k] - x[i2][k]) * (vel[i1][k] - vel[i2][k]);
+      mine[0] += w * (e + half_dt * power);
+      mine[1] += w;
+      if (logging) {
+        int lo = tag[i1] < tag[i2] ? i1 : i2;  // newton_bond off: the entry beside the lower ID's owner
+        if (newton || lo < nlocal) {
+          logged.push_back(std::min(tag[i1], tag[i2]));
+          logged.push_back(std::max(tag[i1], tag[i2]));
+        }
+      }
+      if (contactsq >= 0.0) pending.push_back({i1, i2});
+      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
+      nbondlist--;
+    }
+    neighbor->nbondlist = nbondlist;
+    for (int i = 0; i < nlocal; i++) {
+      if (!partner[i]) continue;
+      int j = atom->map(partner[i]);
+      if (j >= 0 && partner[j] == tag[i]) forget_bond(i, partner[i]);
+    }
+    if (atom->nangles && force->angle) mine[0] += remove_angles(half_dt, mine[2]);
+
+    double all[3];
+    MPI_Allreduce(mine, all, 3, MPI_DOUBLE, MPI_SUM, world);
+    nstep = (bigint) std::llround(all[1]);
+    bigint nang = (bigint) std::llround(all[2]);
+    ntotal += nstep;
+    nangles += nang;
+    released += all[0];
+    atom->nbonds -= nstep;
+    atom->nangles -= nang;
+    laststep = step;
+    if (logging) write_log(step);
+    if (contactsq >= 0.0) watch_contact();
+  }
+
+  double compute_vector(int n) override
+  {
+    switch (n) {
+      case 0: return laststep == update->ntimestep ? (double) nstep : 0.0;
+      case 1: return (double) ntotal;
+      case 2: return released;
+      default: return (double) nangles;
+    }
+  }
+
+  int pack_forward_comm(int n, int *list, double *buf, int, int *) override
+  {
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+      int j = list[i];
+      if (commflag == 1) buf[m++] = best[j];
+      else {
+        buf[m++] = ubuf(partner[j]).d;
+        buf[m++] = vel[j][0];
+        buf[m++] = vel[j][1];
+        buf[m++] = vel[j][2];
+      }
+    }
+    return m;
+  }
+
+  void unpack_forward_comm(int n, int first, double *buf) override
+  {
+    int m = 0;
+    for (int i = first; i < first + n; i++) {
+      if (commflag == 1) best[i] = buf[m++];
+      else {
+        partner[i] = (tagint) ubuf(buf[m++]).i;
+        vel[i][0] = buf[m++];
+        vel[i][1] = buf[m++];
+        vel[i][2] = buf[m++];
+      }
+    }
+  }
+
+  int pack_reverse_comm(int n, int first, double *buf) override
+  {
+    int m = 0;
+    for (int i = first; i < first + n; i++) buf[m++] = commflag == 1 ? best[i] : ubuf(partner[i]).d;
+    return m;
+  }
+
+  void unpack_reverse_comm(int n, int *list, double *buf) override
+  {
+    for (int i = 0; i < n; i++) {
+      int j = list[i];
+      if (commflag == 1) best[j] = std::max(best[j], buf[i]);
+      else pick(j, (tagint) ubuf(buf[i]).i);
+    }
+  }
+
+ private:
+  int btype, nmax, commflag;
+  double cutsq, contactsq, released;
+  double *best;
+  tagint *partner;
+  double **vel;
+  bigint nstep, ntotal, nangles, laststep, seen;
+  std::vector<std::array<int, 2>> pending;
+  std::vector<tagint> logged;  // this check's broken pairs (lower ID first) to log
+  FILE *logfile;  // rank 0's
+  int logging = 0;  // broken pairs (local indices) since the last rebuild
+
+  void grow()
+  {
+    if (atom->nmax <= nmax) return;
+    nmax = atom->nmax;
+    memory->destroy(best);
+    memory->destroy(partner);
+    memory->destroy(vel);
+    memory->create(best, nmax, "hlpm/break:best");
+    memory->create(partner, nmax, "hlpm/break:partner");
+    memory->create(vel, nmax, 3, "hlpm/break:vel");
+  }
+
+  bool candidate(const int *b, double &rsq) const
+  {
+    if (b[2] != btype) return false;
+    int i1 = b[0], i2 = b[1];
+    int *mask = atom->mask;
+    if (!(mask[i1] & groupbit) || !(mask[i2] & groupbit)) return false;
+    double **x = atom->x;
+    double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
+    rsq = dx * dx + dy * dy + dz * dz;
+    return rsq > cutsq;
+  }
+
+  // a fixed pseudo-random order of bonds (splitmix64 of the two IDs): tied bonds of a symmetric
+  // lattice break in parallel, not one chain at a time as an order by ID would make them
+  static uint64_t rank(tagint a, tagint b)
+  {
+    uint64_t lo = (uint64_t) std::min(a, b), hi = (uint64_t) std::max(a, b);
+    uint64_t z = (lo << 32) + hi + 0x9E3779B97F4A7C15ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+
+  void pick(int i, tagint t)
+  {
+    if (!t) return;
+    if (!partner[i]) {
+      partner[i] = t;
+      return;
+    }
+    tagint me = atom->tag[i];
+    uint64_t a = rank(me, t), b = rank(me, partner[i]);
+    if (a < b || (a == b && t < partner[i])) partner[i] = t;
+  }
+
+  bool mutual(int i, int j) const { return partner[i] == atom->tag[j] && partner[j] == atom->tag[i]; }
+
+  // the bond to atom t out of local atom i's topology (if i stores it) and t out of i's specials
+  void forget_bond(int i, tagint t)
+  {
+    int *num = atom->num_bond;
+    for (int m = 0; m < num[i]; m++) {
+      if (atom->bond_atom[i][m] != t || atom->bond_type[i][m] != btype) continue;
+      for (int k = m; k < num[i] - 1; k++) {
+        atom->bond_atom[i][k] = atom->bond_atom[i][k + 1];
+        atom->bond_type[i][k] = atom->bond_type[i][k + 1];
+      }
+      num[i]--;
+      break;
+    }
+    int *ns = atom->nspecial[i];
+    if (ns[1] != ns[0] || ns[2] != ns[0])
+      error->one(FLERR, "fix hlpm/break needs special_bonds weights of 1 for 1-3 and 1-4 neighbours");
+    tagint *s = atom->special[i];
+    for (int m = 0; m < ns[0]; m++) {
+      if (s[m] != t) continue;
+      for (int k = m; k < ns[0] - 1; k++) s[k] = s[k + 1];
+      ns[0]--;
+      ns[1]--;
+      ns[2]--;
+      break;
+    }
+  }
+
+  // the angles on a broken bond out of the angle list and the topology; returns their energy
+  // plus half kick (weighted as the angle style weights them), adds their count to counted
+  double remove_angles(double half_dt, double &counted)
+  {
+    int **al = neighbor->anglelist;
+    int nal = neighbor->nanglelist;
+    int nlocal = atom->nlocal, newton = force->newton_bond;
+    tagint *tag = atom->tag;
+    double energy = 0.0;
+    for (int n = 0; n < nal;) {
+      int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
+      if (!mutual(a1, a2) && !mutual(a2, a3)) {
+        n++;
+        continue;
+      }
+      double w = newton ? 1.0 : ((a1 < nlocal) + (a2 < nlocal) + (a3 < nlocal)) / 3.0;
+      energy += w * (force->angle->single(type, a1, a2, a3) + half_dt * angle_power(type, a1, a2, a3));
+      counted += w;
+      for (int a : {a1, a2, a3})
+        if (a < nlocal) forget_angle(a, tag[a1], tag[a2], tag[a3]);
+      for (int k = 0; k < 4; k++) al[n][k] = al[nal - 1][k];
+      nal--;
+    }
+    neighbor->nanglelist = nal;
+    return energy;
+  }
+
+  // sum F.v of an angle's forces: -dU/dt along the arms' relative velocities (central difference)
+  double angle_power(int type, int a1, int a2, int a3)
+  {
+    double **x = atom->x;
+    double d1[3], d3[3], r1 = 0.0, r3 = 0.0, u1 = 0.0, u3 = 0.0;
+    for (int k = 0; k < 3; k++) {
+      d1[k] = vel[a1][k] - vel[a2][k];
+      d3[k] = vel[a3][k] - vel[a2][k];
+      r1 += (x[a1][k] - x[a2][k]) * (x[a1][k] - x[a2][k]);
+      r3 += (x[a3][k] - x[a2][k]) * (x[a3][k] - x[a2][k]);
+      u1 += d1[k] * d1[k];
+      u3 += d3[k] * d3[k];
+    }
+    double speed = std::sqrt(std::max(u1, u3));
+    if (speed == 0.0) return 0.0;
+    double h = STEP * std::sqrt(std::min(r1, r3)) / speed;
+    double x1[3], x3[3];
+    for (int k = 0; k < 3; k++) {
+      x1[k] = x[a1][k];
+      x3[k] = x[a3][k];
+    }
+    double u[2];
+    for (int s = 0; s < 2; s++) {
+      double sign = s == 0 ? 1.0 : -1.0;
+      for (int k = 0; k < 3; k++) {
+        x[a1][k] = x1[k] + sign * h * d1[k];
+        x[a3][k] = x3[k] + sign * h * d3[k];
+      }
+      u[s] = force->angle->single(type, a1, a2, a3);
+    }
+    for (int k = 0; k < 3; k++) {
+      x[a1][k] = x1[k];
+      x[a3][k] = x3[k];
+    }
+    return -(u[0] - u[1]) / (2.0 * h);
+  }
+
+  void forget_angle(int i, tagint t1, tagint t2, tagint t3)
+  {
+    int *num = atom->num_angle;
+    for (int m = 0; m < num[i]; m++) {
+      if (atom->angle_atom1[i][m] != t1 || atom->angle_atom2[i][m] != t2 || atom->angle_atom3[i][m] != t3) continue;
+      for (int k = m; k < num[i] - 1; k++) {
+        atom->angle_type[i][k] = atom->angle_type[i][k + 1];
+        atom->angle_atom1[i][k] = atom->angle_atom1[i][k + 1];
+        atom->angle_atom2[i][k] = atom->angle_atom2[i][k + 1];
+        atom->angle_atom3[i][k] = atom->angle_atom3[i][k + 1];
+      }
+      num[i]--;
+      break;
+    }
+  }
+
+  // this check's broken pairs, gathered on rank 0 and appended to the log in ID order
+  void write_log(bigint step)
+  {
+    int n = (int) logged.size(), nprocs = comm->nprocs;
+    std::vector<int> counts(nprocs), offsets(nprocs);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+    int total = 0;
+    if (comm->me == 0)
+      for (int p = 0; p < nprocs; p++) {
+        offsets[p] = total;
+        total += counts[p];
+      }
+    std::vector<tagint> all(std::max(total, 1));
+    MPI_Gatherv(logged.data(), n, MPI_LMP_TAGINT, all.data(), counts.data(), offsets.data(), MPI_LMP_TAGINT, 0, world);
+    logged.clear();
+    if (comm->me != 0 || total == 0) return;
+    std::vector<std::pair<tagint, tagint>> pairs;
+    for (int k = 0; k < total; k += 2) pairs.emplace_back(all[k], all[k + 1]);
+    std::sort(pairs.begin(), pairs.end());
+    for (const auto &p : pairs) std::fprintf(logfile, BIGINT_FORMAT " " TAGINT_FORMAT " " TAGINT_FORMAT "\n", step, p.first, p.second);
+    std::fflush(logfile);
+  }
+
+  // a rebuild this step if a pair broken since the last one has come within the contact cut-off
+  void watch_contact()
+  {
+    double **x = atom->x;
+    int mine = 0, any = 0;
+    for (const auto &p : pending) {
+      double rsq = 0.0;
+      for (int k = 0; k < 3; k++) rsq += (x[p[0]][k] - x[p[1]][k]) * (x[p[0]][k] - x[p[1]][k]);
+      if (rsq < contactsq) {
+        mine = 1;
+        break;
+      }
+    }
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any) next_reneighbor = update->ntimestep;
+  }
+};
+
+}    // namespace
+
+extern "C" {
+typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef struct {
+  const char *version, *style, *name, *info, *author;
+  union {
+    void *v1;
+    lammpsplugin_factory2 *v2;
+  } creator;
+  void *handle;
+} lammpsplugin_t;
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
+
+static void *creator(void *lmp, int argc, char **argv)
+{
+  return (void *) new FixHlpmBreak((LAMMPS *) lmp, argc, argv);
+}
+
+void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  lammpsplugin_t p;
+  p.version = HLPM_LAMMPS_VERSION;
+  p.style = "fix";
+  p.name = "hlpm/break";
+  p.info = "bond breaking with an exact energy count (hlpm_lammps)";
+  p.author = "hlpm_lammps";
+  p.creator.v2 = (lammpsplugin_factory2 *) &creator;
+  p.handle = handle;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+}
+}
