@@ -52,10 +52,10 @@ def cmd_verify(args):
 
     case = _case(args)
     if args.out:
-        out = compare(case, args.out, progress=not args.quiet)
-    else:  # the two run directories go with the temporary folder
+        out = compare(case, args.out, progress=not args.quiet, ranks=args.ranks)
+    else:  # the run directories go with the temporary folder
         with tempfile.TemporaryDirectory(prefix=f"hlpm-verify-{case.name}-") as base:
-            out = compare(case, base, progress=not args.quiet)
+            out = compare(case, base, progress=not args.quiet, ranks=args.ranks)
     for line in report_lines(out):
         print(line, file=sys.stderr)
     print(json.dumps(out))
@@ -146,7 +146,9 @@ def parser():
 
     v = sub.add_parser("verify", help="run both engines and compare; exit 1 on disagreement")
     with_case(v)
-    v.add_argument("--out", help="folder for the two run directories (default: a temporary one)")
+    v.add_argument("--out", help="folder for the three run directories: reference, lammps and lammps_twin "
+                   "(default: a temporary one)")
+    v.add_argument("--ranks", type=int, default=1, help="MPI ranks of the LAMMPS run (mpiexec -n RANKS; default 1)")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=cmd_verify)
 

@@ -14,8 +14,9 @@ def default_outdir(case):
     return Path("runs") / case.name
 
 
-def run_case(case, engine="lammps", outdir=None, progress=True):
-    """Build, run and analyse ``case``; returns (summary dict or None on ranks > 0, Result)."""
+def run_case(case, engine="lammps", outdir=None, progress=True, **options):
+    """Build, run and analyse ``case``; returns (summary dict or None on ranks > 0, Result).
+    options: the engine's own (LAMMPS: chunks, timing, perturb)."""
     outdir = Path(outdir) if outdir is not None else default_outdir(case)
     rank, size = _mpi.env_rank(), _mpi.env_size()
     if engine == "reference" and size > 1:
@@ -25,7 +26,7 @@ def run_case(case, engine="lammps", outdir=None, progress=True):
     eng.check(model)
     if rank == 0:
         prepare(outdir, model)
-    result = eng.run(model, outdir, progress=progress)
+    result = eng.run(model, outdir, progress=progress, **options)
     if result.rank != 0:
         _mpi.barrier()
         return None, result

@@ -1,22 +1,49 @@
 """Cross-engine agreement: the LAMMPS engine against the independent NumPy reference (``hlpm verify``).
 
-Two runs agree when their final specimen displacements differ by at most
-:data:`DISPLACEMENT_LIMIT` of the largest displacement and the same bonds broke.  The comparison
-works on two :class:`~hlpm_lammps.engines.base.Result` objects (:func:`compare_results`) or on two
-finished run directories (:func:`compare_rundirs`), so tests and ``hlpm verify`` share it.
+Both engines compute the same model with sums in different orders, so they agree to round-off,
+and an elastic run stays there.  Fracture is different: once fragments form, motion is chaotic
+and any difference, round-off included, grows exponentially (x10 per ~200 steps on
+``poisson_fracture_021``), so the final positions of a full-length run need not agree.  verify
+therefore separates the two:
+
+- **agreement horizon**: the first dump frame at which the whole-field difference
+  max |u_ref - u_lammps| exceeds :data:`DISPLACEMENT_LIMIT` of the run's largest displacement
+  (None: the runs agree to the end);
+- **breaks**: every break (its step and particle ids, broken_bonds.dat) identical up to the
+  horizon; the whole-run sets are reported too;
+- **bonded body**: the same difference over the particles that keep at least half of their
+  bonds in both runs, with its own horizon;
+- **round-off twin**: a second LAMMPS run whose particles start displaced at random by
+  :data:`TWIN_DISPLACEMENT` r0, round-off sized.  Past the horizon the engines' difference must
+  stay within :data:`CHAOS_FACTOR` of the twin's difference from the first LAMMPS run at every
+  frame: it is then no larger than what round-off alone grows into.  A real difference (a changed
+  spring constant, a missed force, another break) is orders of magnitude above the twin's from the
+  first frames on.
+
+``ok``: the breaks agree up to the horizon, and there is no horizon or the difference past it is
+round-off's (within CHAOS_FACTOR of the twin's).
 """
 
 import json
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
-import h5py
 import numpy as np
 
-# max |u_a - u_b| / max |u_a| over the specimen's final displacements (the engines agree to
-# round-off; a real difference, a changed force or a different break, is orders of magnitude above)
+from .analysis.bonds import broken_bond_log
+from .io.dump import iter_dump
+
+# max |u_a - u_b| over the specimen / the largest |u| of the run (the engines agree to round-off;
+# a real difference, a changed force or a different break, is orders of magnitude above)
 DISPLACEMENT_LIMIT = 1e-8
 # max |f_a - f_b| / max |f_a| over the forces at step 0 (loads applied, constraints zeroed)
 FORCE_LIMIT = 1e-9
+TWIN_DISPLACEMENT = 1e-13  # the round-off twin's initial random displacement, in r0
+CHAOS_FACTOR = 100.0  # past the horizon: engines' difference <= this x the twin's (each >= the limit)
+BODY_BONDS = 0.5  # the bonded body: particles with fracture density <= this in both runs
+RUNS = ("reference", "lammps", "lammps_twin")
 
 
 def displacement_diff_rel(x0, x_a, x_b):
@@ -31,85 +58,127 @@ def force_diff_rel(f_a, f_b):
     return float(np.max(np.abs(np.asarray(f_b) - f_a))) / (scale or 1.0)
 
 
-def _pairs(bonds):
-    return set(map(tuple, np.asarray(bonds).reshape(-1, 2).tolist()))
+def _frames(rundir, n):
+    """(steps, positions (frames, n, 3), fracture density (frames, n)) of a run's specimen."""
+    steps, xs, fds = [], [], []
+    for step, _, col in iter_dump(Path(rundir) / "dump.lammpstrj"):
+        steps.append(step)
+        xs.append(np.column_stack([col["x"], col["y"], col["z"]])[:n])
+        fds.append(col["v_fd"][:n])
+    return np.array(steps), np.array(xs), np.array(fds)
 
 
-def _verdict(du, same_sets, counts, metrics):
-    out = {
-        "displacement_diff_rel": du,
-        "displacement_ok": du <= DISPLACEMENT_LIMIT,
-        "bonds_broken": counts,
-        "broken_sets_identical": same_sets,
-        "metrics": metrics,
-    }
-    out["ok"] = bool(out["displacement_ok"] and out["broken_sets_identical"])
-    return out
+def frame_differences(dir_a, dir_b, n):
+    """Per common dump frame of two run directories: (steps, whole-field difference, bonded-body
+    difference), both relative to the largest specimen displacement of run a."""
+    s_a, x_a, fd_a = _frames(dir_a, n)
+    s_b, x_b, fd_b = _frames(dir_b, n)
+    common, ia, ib = np.intersect1d(s_a, s_b, return_indices=True)
+    x_a, x_b, fd_a, fd_b = x_a[ia], x_b[ib], fd_a[ia], fd_b[ib]
+    scale = float(np.max(np.abs(x_a - x_a[:1]))) or 1.0
+    d = np.max(np.abs(x_a - x_b), axis=2)  # (frames, n)
+    body = (fd_a <= BODY_BONDS) & (fd_b <= BODY_BONDS)
+    return common, d.max(axis=1) / scale, np.where(body, d, 0.0).max(axis=1) / scale
 
 
-def compare_results(x0, results, summaries):
-    """Agreement of two runs of one model from their Results.
-
-    x0: (n, 3) initial specimen positions (m); results, summaries: {label: Result}, {label:
-    summary dict} for the same two labels, the first the baseline (``hlpm verify``: reference,
-    then lammps).  The broken-bond sets agree when the same bonds are intact at the end."""
-    (a, r_a), (b, r_b) = results.items()
-    return _verdict(
-        displacement_diff_rel(x0, r_a.positions, r_b.positions),
-        _pairs(r_a.bonds) == _pairs(r_b.bonds),
-        {k: summaries[k]["bonds_broken"] for k in (a, b)},
-        {k: summaries[k]["metrics"] for k in (a, b)},
-    )
+def _horizon(steps, diff):
+    """The first frame's step at which diff exceeds the limit (None: never)."""
+    over = np.flatnonzero(diff > DISPLACEMENT_LIMIT)
+    return int(steps[over[0]]) if over.size else None
 
 
-def _rundir_state(rundir):
-    """(initial specimen positions, final specimen positions, broken pairs, summary) of a run directory."""
-    from .analysis.bonds import broken_bond_log
-    from .io.dump import first_frame
-
-    rundir = Path(rundir)
-    n = json.loads((rundir / "model.json").read_text())["n_particles"]
-    _, _, first = first_frame(rundir / "dump.lammpstrj")
-    x0 = np.column_stack([first["x"], first["y"], first["z"]])[:n]
-    with h5py.File(rundir / "results.h5") as h5:
-        x = h5["final/x_m"][:n]
-    broken = {(int(i), int(j)) for _, i, j in broken_bond_log(rundir).tolist()}
-    return x0, x, broken, json.loads((rundir / "summary.json").read_text())
+def _breaks(rundir):
+    return {tuple(r) for r in broken_bond_log(Path(rundir)).tolist()}
 
 
 def compare_rundirs(dirs):
-    """Agreement of two finished run directories of one case: {label: run directory} (the first the
-    baseline).  Final positions from results.h5 (final/x_m), the initial ones from the first dump
-    frame, the broken bonds from the run's break record (bonds.dump or broken_bonds.dat: on
-    LAMMPS complete when n_steps is a multiple of outputs.dump_every)."""
-    (a, d_a), (b, d_b) = dirs.items()
-    x0, x_a, br_a, s_a = _rundir_state(d_a)
-    _, x_b, br_b, s_b = _rundir_state(d_b)
-    return _verdict(
-        displacement_diff_rel(x0, x_a, x_b),
-        br_a == br_b,
-        {a: s_a["bonds_broken"], b: s_b["bonds_broken"]},
-        {a: s_a["metrics"], b: s_b["metrics"]},
-    )
+    """Agreement of finished run directories of one case: {label: run directory}, the baseline
+    first, then the run compared with it, then (optional) its round-off twin."""
+    labels = list(dirs)
+    a, b = (Path(dirs[k]) for k in labels[:2])
+    info = json.loads((a / "model.json").read_text())
+    n, dt = info["n_particles"], info["dt_s"]
+    steps, whole, body = frame_differences(a, b, n)
+    horizon, body_horizon = _horizon(steps, whole), _horizon(steps, body)
+    br_a, br_b = _breaks(a), _breaks(b)
+    upto = np.inf if horizon is None else max([s for s in steps if s < horizon], default=-1)
+    early = ({e for e in br_a if e[0] <= upto}, {e for e in br_b if e[0] <= upto})
+    differing = sorted(e[0] for e in br_a ^ br_b)
+    summaries = {k: json.loads((Path(d) / "summary.json").read_text()) for k, d in dirs.items()}
+    out = {
+        "displacement_diff_rel": float(whole[-1]),
+        "body_diff_rel": float(body[-1]),
+        "displacement_limit": DISPLACEMENT_LIMIT,
+        "horizon_step": horizon,
+        "horizon_s": None if horizon is None else horizon * dt,
+        "body_horizon_step": body_horizon,
+        "n_steps": int(steps[-1]),
+        "breaks_identical_to_horizon": early[0] == early[1],
+        "broken_sets_identical": br_a == br_b,
+        "first_break_difference_step": differing[0] if differing else None,
+        "bonds_broken": {k: summaries[k]["bonds_broken"] for k in labels[:2]},
+        "twin": None,
+        "chaos_ratio_max": None,
+        "metrics": {k: summaries[k]["metrics"] for k in labels[:2]},
+    }
+    chaotic = horizon is None
+    if len(labels) > 2:
+        t_steps, t_whole, _ = frame_differences(b, dirs[labels[2]], n)
+        t = np.interp(steps, t_steps, t_whole)
+        past = (whole > DISPLACEMENT_LIMIT)
+        ratio = whole[past] / np.maximum(t[past], DISPLACEMENT_LIMIT)
+        out["twin"] = {"displacement": TWIN_DISPLACEMENT, "horizon_step": _horizon(t_steps, t_whole),
+                       "displacement_diff_rel": float(t_whole[-1])}
+        if ratio.size:
+            out["chaos_ratio_max"] = float(ratio.max())
+            chaotic = bool(ratio.max() <= CHAOS_FACTOR)
+    out["chaos_factor"] = CHAOS_FACTOR
+    out["ok"] = bool(out["breaks_identical_to_horizon"] and chaotic)
+    return out
 
 
-def compare(case, base, progress=False):
-    """Run both engines on the case into base/reference and base/lammps; returns a dict of
-    agreement figures and pass flags (displacement_diff_rel, displacement_ok, bonds_broken,
-    broken_sets_identical, metrics, ok)."""
-    from .model import build_model
+def _lammps_ranks(base, ranks, progress):
+    """`mpiexec -n ranks hlpm run` of the case (the resolved case.toml of the reference run) into
+    base/lammps: the verify process itself is serial."""
+    mpiexec = Path(sys.executable).parent / "mpiexec"
+    exe = shutil.which("hlpm", path=str(Path(sys.executable).parent)) or "hlpm"
+    cmd = [str(mpiexec), "-n", str(ranks), exe, "run", str(Path(base) / "reference" / "case.toml"),
+           "--engine", "lammps", "--out", str(Path(base) / "lammps")] + ([] if progress else ["--quiet"])
+    done = subprocess.run(cmd, capture_output=not progress, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{(done.stderr or '')[-2000:]}")
+
+
+def compare(case, base, progress=False, ranks=1):
+    """Run the reference engine, LAMMPS (on ``ranks`` MPI ranks) and LAMMPS' round-off twin on the
+    case into base/reference, base/lammps and base/lammps_twin; returns :func:`compare_rundirs`."""
     from .runner import run_case
 
-    summaries, results = {}, {}
-    for engine in ("reference", "lammps"):
-        summaries[engine], results[engine] = run_case(case, engine=engine, outdir=Path(base) / engine, progress=progress)
-    return compare_results(build_model(case).positions, results, summaries)
+    base = Path(base)
+    base.mkdir(parents=True, exist_ok=True)
+    run_case(case, engine="reference", outdir=base / "reference", progress=progress)
+    if ranks > 1:
+        _lammps_ranks(base, ranks, progress)
+    else:
+        run_case(case, engine="lammps", outdir=base / "lammps", progress=progress)
+    run_case(case, engine="lammps", outdir=base / "lammps_twin", progress=progress, perturb=TWIN_DISPLACEMENT)
+    return compare_rundirs({k: base / k for k in RUNS})
 
 
 def report_lines(out):
-    """The two human-readable lines ``hlpm verify`` prints to stderr."""
-    return [
-        f"max |u_ref - u_lammps| / max |u| = {out['displacement_diff_rel']:.3e} (limit {DISPLACEMENT_LIMIT:g})",
+    """The human-readable lines ``hlpm verify`` prints to stderr."""
+    h = out["horizon_step"]
+    lines = [
+        f"max |u_ref - u_lammps| / max |u| at the end = {out['displacement_diff_rel']:.3e} "
+        f"(bonded body {out['body_diff_rel']:.3e}; limit {DISPLACEMENT_LIMIT:g})",
+        "agreement horizon: none, the engines agree to the end" if h is None else
+        f"agreement horizon: step {h} of {out['n_steps']} ({out['horizon_s']:.4g} s); bonded body: "
+        f"{'none' if out['body_horizon_step'] is None else 'step %d' % out['body_horizon_step']}",
         f"bonds broken: reference {out['bonds_broken']['reference']}, lammps {out['bonds_broken']['lammps']}; "
-        f"identical sets: {out['broken_sets_identical']}",
+        f"identical breaks (step and ids) up to the horizon: {out['breaks_identical_to_horizon']}, "
+        f"over the whole run: {out['broken_sets_identical']}",
     ]
+    if h is not None and out["chaos_ratio_max"] is not None:
+        lines.append(f"past the horizon the difference is {out['chaos_ratio_max']:.3g} x at most the round-off twin's "
+                     f"(limit {CHAOS_FACTOR:g}): {'round-off grown by chaos' if out['chaos_ratio_max'] <= CHAOS_FACTOR else 'a real difference'}")
+    return lines

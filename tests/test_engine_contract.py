@@ -24,7 +24,7 @@ from hlpm_lammps.engines import ENGINES, Engine, Result, get_engine
 from hlpm_lammps.io.columns import series_names
 from hlpm_lammps.io.dump import iter_dump, read_series
 from hlpm_lammps.runner import run_case
-from hlpm_lammps.verify import DISPLACEMENT_LIMIT, FORCE_LIMIT, compare_results, compare_rundirs, force_diff_rel
+from hlpm_lammps.verify import DISPLACEMENT_LIMIT, FORCE_LIMIT, compare_rundirs, displacement_diff_rel, force_diff_rel
 
 from conftest import beam, case, perturbed, small_fracture
 
@@ -250,22 +250,21 @@ class TestCrossEngine:
         ref, lmp = runs("reference", name), runs("lammps", name)
         m = ref.model
         assert np.max(np.abs(ref.result.positions - m.positions)) > 1e-3 * m.r0  # it moved
-        out = compare_results(m.positions, {"reference": ref.result, "lammps": lmp.result},
-                              {"reference": ref.summary, "lammps": lmp.summary})
-        assert out["displacement_diff_rel"] <= DISPLACEMENT_LIMIT
-        assert out["broken_sets_identical"] and out["ok"]
-        assert out["bonds_broken"]["reference"] == out["bonds_broken"]["lammps"]
-        assert (out["bonds_broken"]["reference"] > 0) == m.breaking
+        assert displacement_diff_rel(m.positions, ref.result.positions, lmp.result.positions) <= DISPLACEMENT_LIMIT
+        assert set(map(tuple, ref.result.bonds.tolist())) == set(map(tuple, lmp.result.bonds.tolist()))
+        assert ref.summary["bonds_broken"] == lmp.summary["bonds_broken"]
+        assert (ref.summary["bonds_broken"] > 0) == m.breaking
         vscale = np.max(np.abs(ref.result.velocities))  # velocities: 1e-8 of the fastest, as test_cross_engine's
         assert np.max(np.abs(lmp.result.velocities - ref.result.velocities)) <= 1e-8 * vscale
         if m.impactor is not None:
             np.testing.assert_allclose(lmp.result.impactor_velocity, ref.result.impactor_velocity, rtol=0, atol=1e-8 * vscale)
 
     def test_run_directories_agree(self, runs, name):
-        """The same verdict from the run directories alone (results.h5, the break records)."""
+        """The same verdict from the run directories alone (the dumps, the break records): the
+        engines agree to the end, no horizon."""
         ref, lmp = runs("reference", name), runs("lammps", name)
         out = compare_rundirs({"reference": ref.outdir, "lammps": lmp.outdir})
-        assert out["ok"], out
+        assert out["ok"] and out["horizon_step"] is None and out["broken_sets_identical"], out
         assert out["bonds_broken"] == {"reference": ref.summary["bonds_broken"], "lammps": lmp.summary["bonds_broken"]}
         with h5py.File(ref.outdir / "results.h5") as a, h5py.File(lmp.outdir / "results.h5") as b:
             np.testing.assert_array_equal(a["final/id"][:], b["final/id"][:])

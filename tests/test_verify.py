@@ -1,20 +1,22 @@
-"""hlpm verify: both engines on a case, compared (verify.py); the comparison catches a difference."""
+"""hlpm verify: both engines and LAMMPS' round-off twin on a case, compared (verify.py); the
+comparison passes on round-off and catches a real difference."""
 
-import dataclasses
 import json
+import shutil
 import subprocess
 import tempfile
 
-import h5py
-import numpy as np
 import pytest
 
-from hlpm_lammps import build_model
-from hlpm_lammps.verify import DISPLACEMENT_LIMIT, compare, compare_results, compare_rundirs
+from hlpm_lammps import cli, verify
+from hlpm_lammps.runner import run_case
+from hlpm_lammps.verify import CHAOS_FACTOR, DISPLACEMENT_LIMIT, RUNS, TWIN_DISPLACEMENT, compare, compare_rundirs
 
-from conftest import BIN, SMALL_FRACTURE, case_path, hlpm_env, small_fracture
+from conftest import BIN, SMALL_FRACTURE, case, case_path, hlpm_env, small_fracture
 
-KEYS = {"displacement_diff_rel", "displacement_ok", "bonds_broken", "broken_sets_identical", "metrics", "ok"}
+KEYS = {"displacement_diff_rel", "body_diff_rel", "displacement_limit", "horizon_step", "horizon_s",
+        "body_horizon_step", "n_steps", "breaks_identical_to_horizon", "broken_sets_identical",
+        "first_break_difference_step", "bonds_broken", "twin", "chaos_ratio_max", "chaos_factor", "metrics", "ok"}
 
 
 @pytest.fixture(scope="module")
@@ -28,76 +30,65 @@ def verified(tmp_path_factory):
 def test_compare_agrees_on_a_breaking_run(verified):
     out, base, _ = verified
     assert set(out) == KEYS
-    assert out["ok"] and out["displacement_ok"] and out["broken_sets_identical"]
+    assert out["ok"] and out["breaks_identical_to_horizon"] and out["broken_sets_identical"]
+    assert out["horizon_step"] is None  # 400 steps: the engines agree to the end
     assert 0 <= out["displacement_diff_rel"] <= DISPLACEMENT_LIMIT
     assert out["bonds_broken"]["reference"] == out["bonds_broken"]["lammps"] > 0
-    assert set(out["metrics"]) == {"reference", "lammps"}
-    for e in ("reference", "lammps"):
-        assert json.loads((base / e / "summary.json").read_text())["engine"] == e
+    assert out["twin"]["displacement"] == TWIN_DISPLACEMENT and out["twin"]["displacement_diff_rel"] > 0
+    for e in RUNS:
+        assert json.loads((base / e / "summary.json").read_text())["engine"] == e.split("_")[0]
     json.dumps(out)  # what hlpm verify prints
 
 
-def _results(base, c):
-    """The two runs' (initial positions, {engine: Result-like}, {engine: summary}) rebuilt from their
-    run directories, so the tests below can alter one of them."""
-    from hlpm_lammps.engines import Result
-
-    m = build_model(c)
-    res, summ = {}, {}
-    for e in ("reference", "lammps"):
-        with h5py.File(base / e / "results.h5") as h5:
-            x, v = h5["final/x_m"][: m.n_particles], h5["final/v_m_s"][: m.n_particles]
-            gone = {(int(i) - 1, int(j) - 1) for i, j in h5["broken_bonds"][:, 1:].tolist()}
-        bonds = np.array(sorted(set(map(tuple, m.bonds.tolist())) - gone), np.int64)
-        res[e] = Result(e, x, v, bonds, np.zeros((0, 3), np.int64), 1.0, 1.0)
-        summ[e] = json.loads((base / e / "summary.json").read_text())
-    return m.positions, res, summ
-
-
-def test_compare_results_flags_a_changed_bond_set(verified):
-    out, base, c = verified
-    x0, res, summ = _results(base, c)
-    same = compare_results(x0, res, summ)
-    assert same["ok"] and same["displacement_diff_rel"] == pytest.approx(out["displacement_diff_rel"], abs=1e-15)
-    lmp = res["lammps"]
-    res["lammps"] = dataclasses.replace(lmp, bonds=lmp.bonds[1:])  # one more bond broken on one engine
-    diff = compare_results(x0, res, summ)
-    assert not diff["ok"] and not diff["broken_sets_identical"]
-    assert diff["displacement_ok"]
-
-
-def test_compare_results_flags_moved_particles(verified):
-    _, base, c = verified
-    x0, res, summ = _results(base, c)
-    lmp = res["lammps"]
-    u = np.max(np.abs(res["reference"].positions - x0))
-    x = lmp.positions.copy()
-    x[7, 0] += 10 * DISPLACEMENT_LIMIT * u  # ten times the limit, at one particle
-    res["lammps"] = dataclasses.replace(lmp, positions=x)
-    diff = compare_results(x0, res, summ)
-    assert not diff["ok"] and not diff["displacement_ok"] and diff["broken_sets_identical"]
-    assert diff["displacement_diff_rel"] == pytest.approx(10 * DISPLACEMENT_LIMIT, rel=1e-3)
-
-
-def test_compare_rundirs_flags_an_altered_directory(verified, tmp_path):
-    """The run-directory comparison: agreement on the two runs, disagreement on a copy of the
-    LAMMPS run whose final positions were moved, or whose break record lost a bond."""
-    import shutil
-
+def test_compare_flags_a_lost_break(verified, tmp_path):
+    """A copy of the LAMMPS run whose break record lost its last break: the breaks differ before
+    any horizon."""
     _, base, _ = verified
-    assert compare_rundirs({"reference": base / "reference", "lammps": base / "lammps"})["ok"]
-    moved = tmp_path / "moved"
-    shutil.copytree(base / "lammps", moved)
-    with h5py.File(moved / "results.h5", "r+") as h5:
-        h5["final/x_m"][3, 1] += 1e-6 * np.ptp(h5["final/x_m"][:, 1])
-    out = compare_rundirs({"reference": base / "reference", "lammps": moved})
-    assert not out["ok"] and not out["displacement_ok"] and out["broken_sets_identical"]
-    ref = tmp_path / "ref"
-    shutil.copytree(base / "reference", ref)
-    lines = (ref / "broken_bonds.dat").read_text().splitlines()
-    (ref / "broken_bonds.dat").write_text("\n".join(lines[:-1]) + "\n")
-    out = compare_rundirs({"reference": ref, "lammps": base / "lammps"})
-    assert not out["ok"] and out["displacement_ok"] and not out["broken_sets_identical"]
+    lost = tmp_path / "lammps"
+    shutil.copytree(base / "lammps", lost)
+    lines = (lost / "broken_bonds.dat").read_text().splitlines()
+    (lost / "broken_bonds.dat").write_text("\n".join(lines[:-1]) + "\n")
+    out = compare_rundirs({"reference": base / "reference", "lammps": lost, "lammps_twin": base / "lammps_twin"})
+    assert not out["ok"] and not out["breaks_identical_to_horizon"]
+    assert out["first_break_difference_step"] == int(lines[-1].split()[0])
+
+
+@pytest.fixture(scope="module")
+def perturbed_runs(verified, tmp_path_factory):
+    """The LAMMPS run and its twin of the small plate with E (so every spring constant) 1e-4
+    higher, compared with the unperturbed reference run."""
+    _, base, c = verified
+    other = tmp_path_factory.mktemp("perturbed")
+    stiffer = small_fracture(f"material.E={c.material.E * (1 + 1e-4)!r}")
+    run_case(stiffer, "lammps", other / "lammps", progress=False)
+    run_case(stiffer, "lammps", other / "lammps_twin", progress=False, perturb=TWIN_DISPLACEMENT)
+    return compare_rundirs({"reference": base / "reference", "lammps": other / "lammps",
+                            "lammps_twin": other / "lammps_twin"})
+
+
+def test_compare_flags_a_perturbed_spring_constant(perturbed_runs):
+    """A spring constant 1e-4 off: the difference exceeds the limit from the first frames and
+    stays far above what round-off grows into."""
+    out = perturbed_runs
+    assert not out["ok"]
+    assert out["horizon_step"] is not None and out["horizon_step"] <= 100
+    assert out["chaos_ratio_max"] > 100 * CHAOS_FACTOR
+
+
+def test_cli_verify_exits_1_on_a_real_difference(perturbed_runs, monkeypatch, capsys):
+    monkeypatch.setattr(verify, "compare", lambda *a, **k: perturbed_runs)
+    code = cli.main(["verify", str(case_path("poisson_fracture_021")), "--quiet", *SMALL])
+    assert code == 1
+    assert "a real difference" in capsys.readouterr().err
+
+
+def test_roundoff_chaos_passes_past_the_horizon(tmp_path):
+    """poisson_fracture_033 cut to 1600 steps: the engines' whole-field difference crosses the
+    limit (round-off grown among detached fragments) while their breaks stay identical, and the
+    twin's difference grows alike: ok, with the horizon reported."""
+    out = compare(case("poisson_fracture_033", "protocol.n_steps=1600", "outputs.images=false"), tmp_path)
+    assert out["horizon_step"] is not None and out["breaks_identical_to_horizon"]
+    assert out["chaos_ratio_max"] <= CHAOS_FACTOR and out["ok"]
 
 
 SMALL = [arg for over in SMALL_FRACTURE for arg in ("--set", over)]
@@ -120,12 +111,15 @@ def test_cli_verify_exit_0_and_json(verified, tmp_path):
     printed = json.loads(p.stdout.strip().splitlines()[-1])
     assert set(printed) == KEYS and printed["ok"] is True
     assert printed["bonds_broken"] == out["bonds_broken"] and printed["metrics"]["reference"] == out["metrics"]["reference"]
-    assert "limit 1e-08" in p.stderr and "identical sets: True" in p.stderr
+    assert "limit 1e-08" in p.stderr and "agreement horizon: none" in p.stderr
     assert list(tmpdir.iterdir()) == []  # the TemporaryDirectory went with the run
 
 
-def test_cli_verify_keeps_out(tmp_path):
-    p = _hlpm_verify("--out", str(tmp_path / "v"), tmpdir=tempfile.gettempdir())
+@pytest.mark.mpi
+def test_cli_verify_two_ranks_keeps_out(tmp_path):
+    """--ranks 2: the LAMMPS run under mpiexec -n 2 agrees with the reference as the serial one does."""
+    p = _hlpm_verify("--out", str(tmp_path / "v"), "--ranks", "2", tmpdir=tempfile.gettempdir())
     assert p.returncode == 0, p.stderr[-2000:]
-    for e in ("reference", "lammps"):
+    for e in RUNS:
         assert (tmp_path / "v" / e / "summary.json").is_file()
+    assert json.loads((tmp_path / "v" / "lammps" / "engine.json").read_text())["mpi_ranks"] == 2

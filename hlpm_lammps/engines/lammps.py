@@ -25,6 +25,8 @@ from ..io.lammps_data import write_data
 
 from tqdm import tqdm
 
+TWIN_SEED = 2718281  # displace_atoms' seed for the perturbed twin (run(perturb=...))
+
 
 @contextmanager
 def _cwd(path):
@@ -109,12 +111,14 @@ def _final_state(lmp, model):
     return x, v, bonds, angles
 
 
-def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=False):
+def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=False, perturb=0.0):
     """Run the model's deck in outdir; returns the final state.
 
     write_inputs: write data.lmp and in.lmp first (False: they are there already, e.g. from
     ``hlpm deck``; benchmarks time the run alone).  timing: log.lammps gets LAMMPS' timing
-    breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py)."""
+    breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py).
+    perturb: move every particle at random by up to this many r0 per axis before the run (the
+    round-off twin of ``hlpm verify``)."""
     outdir = Path(outdir).resolve()
     lmp = new_lammps()
     rank = lmp.extract_setting("world_rank")
@@ -131,6 +135,10 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
         with _cwd(outdir):
             lmp.command("log log.lammps")
             lmp.commands_string(setup)
+            if perturb:
+                d = deck_number(perturb * model.r0, "length", model.units)
+                axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
+                lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
             checks = _DriverChecks(lmp, model) if model.driver_checks else None
             bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0)
             t0 = time.perf_counter()
