@@ -203,7 +203,8 @@ class TestEngineContract:
         assert all(set(c) == CHECK_KEYS and isinstance(c["ok"], bool) for c in h["checks"].values())
 
     def test_results_h5_units_and_types(self, run, model):
-        """Every dataset has a units attribute (one of UNITS, never empty); counts, steps and ids
+        """Every dataset has a units attribute (one of UNITS, never empty; one per column for the
+        cracks/ tables); counts, steps and ids
         are integers; final/body and final/rigid tell the rigid particles from the specimen."""
         seen = {}
         with h5py.File(run.outdir / "results.h5") as h5:
@@ -213,7 +214,10 @@ class TestEngineContract:
             body = h5["final/body"][:]
             rigid = h5["final/rigid"][:]
         assert seen
-        no_units = sorted(k for k, (u, _, _) in seen.items() if u not in UNITS)
+        # a table of mixed columns (cracks/*) gives one unit per column
+        no_units = sorted(k for k, (u, _, shape) in seen.items()
+                          if not (u in UNITS or (k.startswith("cracks/") and u and set(u.split()) <= UNITS
+                                                 and len(u.split()) == shape[1])))
         assert not no_units
         for k in ("series/step", "series/bonds_broken", "broken_bonds", "final/id", "final/body"):
             assert seen[k][1] == np.int64, k

@@ -6,7 +6,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from hlpm_lammps.analysis.fracture import crack_growth
+from hlpm_lammps.analysis.cracks import crack_tips, rayleigh_speed
 from hlpm_lammps.analysis.report import report
 from hlpm_lammps.lattice import all_holes
 from hlpm_lammps.runner import run_case
@@ -43,20 +43,66 @@ def test_random_holes_reproducible_and_separated():
             assert np.hypot(*(ci - cj)[:2]) >= ri + rj + spec.margin
 
 
-def test_crack_speed_of_a_synthetic_crack():
-    """A crack that breaks one bond every 10 steps along a row of spacing r0: it advances r0 per
-    10 steps; logged in bins of 50 steps, 5 r0 per bin -> speed r0 / (10 dt).  A second crack
-    nucleating far away does not count as growth."""
-    r0, dt = 1e-3, 1e-7
-    n = 40
-    x0 = np.zeros((2 * n + 2, 3))
-    x0[: n + 1, 0] = r0 * np.arange(n + 1)
-    x0[n + 1:, 0] = 0.5 + r0 * np.arange(n + 1)
-    log = np.array([(10 * (i + 1), i + 1, i + 2) for i in range(n)]
-                   + [(200, n + 2, n + 3)], np.int64)
-    out = crack_growth(log, x0, dt, 50, r0)
-    assert out["crack_initiation_time_s"] == pytest.approx(10 * dt)
-    assert out["max_crack_speed_m_s"] == pytest.approx(5 * r0 / (50 * dt), rel=1e-9)
+R0, DT = 1e-3, 1e-7
+C_L, _, C_R = rayleigh_speed(3e9, 0.3, 1200.0, True)
+
+
+def _synthetic(points, times):
+    """A break log whose broken bonds have the given midpoints (m) and break times (s): one bond
+    of two particles 0.2 r0 apart per point."""
+    points = np.asarray(points, float)
+    n = len(points)
+    x0 = np.zeros((2 * n, 3))
+    x0[0::2], x0[1::2] = points - [0, 0.1 * R0, 0], points + [0, 0.1 * R0, 0]
+    log = np.column_stack([np.round(np.asarray(times) / DT).astype(np.int64), 2 * np.arange(n) + 1, 2 * np.arange(n) + 2])
+    return log, x0
+
+
+def test_rayleigh_speed():
+    """c_R / c_T: 0.9194 at nu = 0.25 in plane strain (lambda = mu), 0.9162 in plane stress at
+    nu = 0.3, whose effective Poisson ratio is nu / (1 + nu) = 0.2308 (the plane-strain root there)."""
+    c_l, c_t, c_r = rayleigh_speed(1.0, 0.25, 1.0, False)
+    assert c_r / c_t == pytest.approx(0.91940, abs=1e-5) and c_l / c_t == pytest.approx(np.sqrt(3.0))
+    _, c_t, c_r = rayleigh_speed(1.0, 0.3, 1.0, True)
+    _, c_t2, c_r2 = rayleigh_speed(1.0, 0.3 / 1.3, 1.0, False)
+    assert c_r / c_t == pytest.approx(c_r2 / c_t2, rel=1e-9)
+
+
+def test_tip_speed_of_a_straight_synthetic_crack():
+    """A crack running along x at half the Rayleigh speed, a broken bond every r0 / 2: one tip,
+    its speed within 2 % (the tip moves in steps of r0 / 2, sampled every ~2 r0), no branching,
+    the length of the row; a second crack far away is a second track of speed 0 < v."""
+    v = 0.5 * C_R
+    xs = np.arange(0, 40 * R0, 0.5 * R0)
+    pts = np.column_stack([xs, 0 * xs, 0 * xs])
+    log, x0 = _synthetic(pts, xs / v + 1e-6)
+    m = crack_tips(log, x0, DT, R0, C_L, C_R).metrics(C_R)
+    assert m["crack_tips"] == 1 and m["branching_events"] == 0
+    assert m["max_crack_tip_speed_m_s"] == pytest.approx(v, rel=0.02)
+    assert m["crack_length_m"] == pytest.approx(xs[-1], rel=1e-9)
+    assert m["max_tip_speed_over_rayleigh"] == pytest.approx(0.5, rel=0.02)
+
+
+def test_branching_synthetic_crack():
+    """A trunk of 20 r0 along x, then two branches at +-30 degrees for 20 r0 more, all at half the
+    Rayleigh speed: two tracks (the trunk's tip runs on along one branch), one branching event at
+    the fork (within r0, and within the time a tip takes to cross 2 r0), the speed within 2 %, the
+    crack length that of the trunk and one branch."""
+    v, fork = 0.5 * C_R, 20 * R0
+    trunk = np.arange(0, fork, 0.5 * R0)
+    s = np.arange(0.5 * R0, 20 * R0, 0.5 * R0)
+    pts = np.concatenate([np.column_stack([trunk, 0 * trunk, 0 * trunk]),
+                          np.column_stack([fork + s * np.cos(np.pi / 6), s * np.sin(np.pi / 6), 0 * s]),
+                          np.column_stack([fork + s * np.cos(np.pi / 6), -s * np.sin(np.pi / 6), 0 * s])])
+    times = np.concatenate([trunk / v, (fork + s) / v, (fork + s) / v]) + 1e-6
+    tips = crack_tips(*_synthetic(pts, times), DT, R0, C_L, C_R)
+    m = tips.metrics(C_R)
+    assert m["crack_tips"] == 2 and m["branching_events"] == 1
+    t, x, y, _ = tips.branching[0]
+    assert np.hypot(x - fork, y) <= R0 and abs(t - (fork / v + 1e-6)) <= 2 * R0 / v
+    assert m["max_crack_tip_speed_m_s"] == pytest.approx(v, rel=0.02)
+    # the longest path: along the trunk and one branch (the other branch is off it)
+    assert tips.length[-1] == pytest.approx(trunk[-1] + s[-1], rel=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -85,8 +131,8 @@ def test_cracks_start_at_the_hole(poisson_runs):
         mid = 0.5 * (np.column_stack([x0["x"], x0["y"]])[first[:, 1] - 1] + np.column_stack([x0["x"], x0["y"]])[first[:, 2] - 1])
         assert np.abs(np.hypot(*(mid - 0.02).T) - 4.0e-3).min() < 3 * 8.0e-4
         assert (d / "fracture_density.png").stat().st_size > 10000
-        v = summary["metrics"]["max_crack_speed_m_s"]
-        assert 0 < v < 1720.0  # below the wave speed of the material
+        m = summary["metrics"]
+        assert 0 < m["max_crack_tip_speed_m_s"] < m["rayleigh_speed_m_s"]
 
 
 def test_report_marks_checks(poisson_runs, tmp_path):
@@ -97,7 +143,7 @@ def test_report_marks_checks(poisson_runs, tmp_path):
     assert (tmp_path / "poisson_fracture.png").stat().st_size > 10000
     assert text.count("## poisson_fracture_0") == 2
     for name in runs:  # drawn by the report into its own folder, each embedded
-        for pic in ("fracture_density.png", "energy.png"):
+        for pic in ("fracture_density.png", "energy.png", "crack_tips.png"):
             png = tmp_path / "figures" / name / pic
             assert png.stat().st_size > 10000 and f"(figures/{name}/{pic})" in text
     assert "| health: energy_balance (1) |" in text
@@ -105,7 +151,8 @@ def test_report_marks_checks(poisson_runs, tmp_path):
 
 def test_report_draws_what_each_run_supports(tmp_path):
     """Whatever the case's outputs.images: an impact run gets its load curves, a spall run its
-    spall plane, an elastic run its energies but no fracture field."""
+    spall plane, a run with the fracture metrics its crack tips, an elastic run its energies but
+    no fracture field."""
     from hlpm_lammps.analysis.pictures import draw
 
     runs = {"beam": case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
@@ -118,7 +165,7 @@ def test_report_draws_what_each_run_supports(tmp_path):
         info = json.loads((tmp_path / key / "model.json").read_text())
         with open(tmp_path / key / "case.toml", "rb") as fh:
             names = {p.name for p in draw(tmp_path / key, tmp_path / "fig" / key, summary, info, tomllib.load(fh))}
-        want = {"beam": {"fracture_density.png", "energy.png", "load_time.png", "load_deflection.png"},
+        want = {"beam": {"fracture_density.png", "energy.png", "crack_tips.png", "load_time.png", "load_deflection.png"},
                 "elastic": {"energy.png"}}[key]
         assert names == want, key
         assert not (tmp_path / key / "load_time.png").exists()  # the run directory is left as it was

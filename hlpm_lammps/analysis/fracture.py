@@ -1,4 +1,5 @@
-"""Fracture metrics from the broken-bond log: the spall plane of a flyer-plate impact.
+"""Fracture metrics from the broken-bond log: the spall plane of a flyer-plate impact (crack tips:
+:mod:`.cracks`), and the fracture-density picture.
 
 The spall plane is the row band (one row spacing wide, sqrt(3)/2 r0 on the triangular lattice)
 of the target holding the most broken bonds, by the initial positions of the bonds' midpoints;
@@ -65,40 +66,6 @@ def _longest_run(coords, width):
         run = run + 1 if flag else 0
         best = max(best, run)
     return float(best * width)
-
-
-def crack_growth(log, x0, dt, bin_steps, r0):
-    """Crack initiation time (s) and the largest crack-tip speed (m/s) from the broken-bond log.
-
-    Breaks are grouped in intervals of ``bin_steps`` (the LAMMPS log's resolution, so both
-    engines give the same figure).  In each interval, the new broken bonds connected (chains of
-    midpoints closer than 1.5 r0) to the bonds broken before it extend existing cracks; the
-    crack advance is the largest distance of such a new bond from the earlier ones, and its
-    speed advance / (bin_steps dt).  New bonds not connected to earlier ones nucleate cracks and
-    do not count as growth.
-    """
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
-    out = {"crack_initiation_time_s": None, "max_crack_speed_m_s": None}
-    if len(log) == 0:
-        return out
-    out["crack_initiation_time_s"] = float(log[:, 0].min() * dt)
-    mid = 0.5 * (x0[log[:, 1] - 1] + x0[log[:, 2] - 1])
-    bins = -(-log[:, 0] // bin_steps)  # ceil: the log step at which LAMMPS would record it
-    for b in np.unique(bins)[1:]:
-        old, new = mid[bins < b], mid[bins == b]
-        pts = np.concatenate([old, new])
-        pairs = cKDTree(pts).query_pairs(1.5 * r0, output_type="ndarray")
-        g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pts), len(pts)))
-        _, lab = connected_components(g, directed=False)
-        grown = np.isin(lab[len(old):], lab[: len(old)])
-        if not grown.any():
-            continue
-        d, _ = cKDTree(old).query(new[grown])
-        out["max_crack_speed_m_s"] = max(out["max_crack_speed_m_s"] or 0.0, float(d.max()) / (bin_steps * dt))
-    return out
 
 
 def fracture_image(path, frame, title, r0, lines=()):

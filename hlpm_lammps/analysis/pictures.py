@@ -1,5 +1,6 @@
 """The pictures hlpm report draws for every run, whatever the case asked for: the fracture-density
-field (and a spall run's spall plane), the energy terms against time, an impact run's load curves.
+field (and a spall run's spall plane), the energy terms against time, a fracture run's crack-tip
+history, an impact run's load curves.
 
 Drawn from the run directory's files into a folder of the report's, so the run stays as it was.
 """
@@ -52,6 +53,18 @@ def _spall_line(rundir, info, case, depth):
     return axis, rear - side * depth, f"spall plane, {depth * 1e3:.3g} mm from the rear face"
 
 
+def _tips_plot(path, rundir, info, case, title):
+    """The crack-tip history (cracks.tip_plot), tracked again from the run's break log."""
+    from .bonds import broken_bond_log
+    from .cracks import crack_tips, tip_plot
+    from .run import material_speeds
+
+    c_l, _, c_r = material_speeds(case, info)
+    x0 = first_frame(rundir / "dump.lammpstrj")[2]
+    x0 = np.column_stack([x0["x"], x0["y"], x0["z"]])
+    tip_plot(path, crack_tips(broken_bond_log(rundir), x0, info["dt_s"], info["r0_m"], c_l, c_r), c_r, title)
+
+
 def draw(rundir, out, summary, info, case):
     """Every picture the run supports, into folder out; returns their paths."""
     from .fracture import fracture_image
@@ -69,6 +82,9 @@ def draw(rundir, out, summary, info, case):
     if (rundir / "results.h5").exists():
         paths.append(out / "energy.png")
         energy_plot(paths[-1], rundir, f"{name}: energy balance")
+    if "max_crack_tip_speed_m_s" in summary["metrics"]:
+        paths.append(out / "crack_tips.png")
+        _tips_plot(paths[-1], rundir, info, case, f"{name}: crack tips")
     if info.get("impactor") and summary["metrics"].get("contact_time_s") is not None:
         impact_plots(out, read_series(rundir / "series.dat"), info, name, summary["metrics"])
         paths += [out / "load_time.png", out / "load_deflection.png"]

@@ -101,9 +101,11 @@ def rows_for(rundir, summary, case, info):
     if "fracture" in case.get("outputs", {}).get("metrics", []):
         rows.append(_row("bonds_broken", m.get("bonds_broken"), "crack pattern only", "> 0", (m.get("bonds_broken") or 0) > 0))
         rows.append(_row("crack_initiation_time_s", m.get("crack_initiation_time_s"), "-", "-", None))
-        v = m.get("max_crack_speed_m_s")
-        rows.append(_row("max_crack_speed_m_s", v, "-", "below the lattice's long-wave speed",
-                         v is not None and v < info["lattice_wave_speed_m_s"]))
+        v, c_r = m.get("max_crack_tip_speed_m_s"), m.get("rayleigh_speed_m_s")
+        rows.append(_row("max_crack_tip_speed_m_s", v, "-", f"below the Rayleigh speed ({c_r:.0f} m/s)" if c_r else "-",
+                         None if v is None or not c_r else v < c_r))
+        rows.append(_row("branching_events", m.get("branching_events"), "-", "-", None))
+        rows.append(_row("crack_length_m", m.get("crack_length_m"), "-", "-", None))
         d, ok = _first_break_at_hole(rundir, case, info)
         if ok is not None:
             rows.append(_row("first break from a hole edge (m)", d, "cracks start at hole edges", "< 3 r0", ok))

@@ -1,7 +1,8 @@
 """results.h5: the run's series, probes, impactor record, broken bonds and final state (docs/outputs.md).
 
 Every dataset carries a ``units`` attribute: "m", "m/s", "s", "J", "N", or "1" for counts, ids,
-indices and fractions.  Counts, steps and ids are int64.  final/* holds every particle of the
+indices and fractions; a table of mixed columns (cracks/*, with a ``columns`` attribute) gives one
+unit per column, space-separated.  Counts, steps and ids are int64.  final/* holds every particle of the
 last dump frame, the rigid ones (impactor, supports) included: final/body tells them apart
 (the specimen body's index in model.json's bodies, IMPACTOR_BODY for the impactor, SUPPORT_BODY
 for a support) and final/rigid flags them.
@@ -92,11 +93,23 @@ def _final(h5, frame, info):
     _put(f, "fracture_density", cols["v_fd"], "1")
 
 
-def write_results(path, info, engine, series, balance, log, frame):
+def _cracks(h5, tips):
+    g = h5.create_group("cracks")
+    rows = [(k, t, *p) for k, tr in enumerate(tips.tracks) for t, p in zip(tr.times, tr.points)]
+    _put(g, "tips", np.array(rows, float).reshape(-1, 5), "1 s m m m", columns="track time_s x_m y_m z_m")
+    _put(g, "tip_speeds", tips.speeds, "1 s m/s", columns="track time_s speed_m_s",
+         window_s=tips.window_s)
+    _put(g, "branching", tips.branching, "s m m m", columns="time_s x_m y_m z_m")
+    _put(g, "length", np.column_stack([tips.sample_times, tips.length]).reshape(-1, 2), "s m",
+         columns="time_s crack_length_m")
+
+
+def write_results(path, info, engine, series, balance, log, frame, tips=None):
     """Write results.h5 at path (through a temporary file: a reader never sees half of one).
 
     series: series.dat's columns; balance: the run's energy Balance; log: broken_bond_log's
-    (k, 3) array; frame: the last dump frame (step, box, columns) or None."""
+    (k, 3) array; frame: the last dump frame (step, box, columns) or None; tips: the crack tips
+    (cracks.CrackTips) of a run with the fracture metrics."""
     tmp = path.with_name(path.name + ".tmp")
     with h5py.File(tmp, "w") as h5:
         h5.attrs["units"] = "SI: m, kg, s, N, J, m/s"
@@ -110,4 +123,6 @@ def write_results(path, info, engine, series, balance, log, frame):
         _put(h5, "broken_bonds", log, "1", columns="step id1 id2")
         if frame is not None:
             _final(h5, frame, info)
+        if tips is not None:
+            _cracks(h5, tips)
     tmp.replace(path)

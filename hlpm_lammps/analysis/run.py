@@ -54,16 +54,36 @@ def _metrics(rundir, case, info, series, log, frame):
         from .fracture import spall
 
         metrics.update(spall(log, initial_positions(), info, out["spall_body"], out.get("spall_rear", "bottom"), info["dt_s"]))
-    if "fracture" in wanted or images:
-        from .fracture import crack_growth, fracture_image
+    tips = None
+    if "fracture" in wanted:
+        from .cracks import crack_tips
 
-        if "fracture" in wanted:
-            metrics["bonds_broken"] = int(len(log))
-            metrics.update(crack_growth(log, initial_positions(), info["dt_s"], out.get("dump_every", 100), info["r0_m"]))
-        if images and frame is not None:
+        c_l, _, c_r = material_speeds(case, info)
+        tips = crack_tips(log, initial_positions(), info["dt_s"], info["r0_m"], c_l, c_r)
+        metrics["bonds_broken"] = int(len(log))
+        metrics["crack_initiation_time_s"] = float(log[:, 0].min() * info["dt_s"]) if len(log) else None
+        metrics.update(tips.metrics(c_r))
+        if images:
+            from .cracks import tip_plot
+
+            tip_plot(rundir / "crack_tips.png", tips, c_r, f"{info['case']}: crack tips")
+    if images:
+        from .fracture import fracture_image
+
+        if frame is not None:
             fracture_image(rundir / "fracture_density.png", frame,
                            f"{info['case']}: fracture density at t = {frame[0] * info['dt_s'] * 1e6:.1f} us", info["r0_m"])
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in metrics.items()}
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in metrics.items()}, tips
+
+
+def material_speeds(case, info):
+    """(c_L, c_T, c_R) m/s of the case's material: plane stress for a 2D lattice unless
+    lattice.plane = "strain", else the 3D (plane strain) speeds."""
+    from .cracks import rayleigh_speed
+
+    mat = case["material"]
+    stress = info["dimension"] == 2 and case.get("lattice", {}).get("plane", "stress") == "stress"
+    return rayleigh_speed(mat["E"], mat["nu"], mat["rho"], stress)
 
 
 def _wall_s(rundir, meta):
@@ -92,7 +112,7 @@ def analyse(rundir, engine=None, wall_s=None):
     log = broken_bond_log(rundir)
     scan = scan_dump(rundir, info)  # the health checks' pass over the dump, which ends on its last frame
     frame = scan.last
-    metrics = _metrics(rundir, case, info, series, log, frame)
+    metrics, tips = _metrics(rundir, case, info, series, log, frame)
     summary = {
         "case": info["case"],
         "engine": engine,
@@ -108,6 +128,6 @@ def analyse(rundir, engine=None, wall_s=None):
         "metrics": metrics,
     }
     summary["health"] = health(rundir, info, case, summary["energy"], scan)
-    write_results(rundir / "results.h5", info, engine, series, balance, log, frame)
+    write_results(rundir / "results.h5", info, engine, series, balance, log, frame, tips)
     atomic_write_json(rundir / "summary.json", summary)
     return summary

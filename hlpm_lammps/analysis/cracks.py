@@ -1,0 +1,214 @@
+"""Crack tips from the broken-bond log: tip tracks per crack branch, tip speeds, branching events
+and crack length (docs/outputs.md#crack-tips).
+
+A crack is a connected set of broken bonds: their midpoints, at the initial positions, linked
+when closer than LINK r0.  Every SAMPLE_R0 r0 / c_R of simulated time (c_R the material's Rayleigh
+speed: a tip at c_R advances about SAMPLE_R0 r0 per sample) the cracks formed so far are found,
+and in each the tips: broken bonds whose path distance from the crack's first break (shortest
+path through linked midpoints) is the largest within TIP_RADIUS r0 and at least TIP_RADIUS r0.
+Tips are linked from sample to sample into tracks, one per branch: each tip continues the
+nearest track tip of the previous sample in the same crack that it can have reached (at most
+c_L x the interval plus TIP_RADIUS r0 away), and a tip that continues none starts a track.  A
+track that starts in a crack that already had one is a branch; it counts as a branching event
+when it lasts FIT samples, at the broken bond where its path from the crack's first break parts
+from its parent's (that bond's break time and midpoint).  A track's tip
+velocity is the least-squares slope of its positions over FIT consecutive samples (a window of
+(FIT - 1) samples, stated in the metrics), the speed its norm, at the window's centre time.  The
+crack length is, per crack, the longest shortest path between two of its broken bonds, summed
+over the cracks (side branches off that path not counted).
+
+All of it is engine-neutral: both engines log the exact step of every break.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+LINK = 1.5  # r0: broken-bond midpoints closer than this belong to one crack
+SAMPLE_R0 = 2.0  # r0 a tip at the Rayleigh speed advances per sample
+TIP_RADIUS = 3.0  # r0: a tip is the farthest broken bond along the crack within this radius
+FIT = 5  # samples per speed fit (and the samples a branch must last to count)
+
+
+def rayleigh_speed(E, nu, rho, plane_stress):
+    """(c_L, c_T, c_R) in m/s of an isotropic solid: plane stress (a 2D lattice, the default) or
+    plane strain and 3D; c_R solves (2 - x^2)^2 = 4 sqrt(1 - x^2) sqrt(1 - x^2 c_T^2 / c_L^2),
+    x = c_R / c_T."""
+    from scipy.optimize import brentq
+
+    c_t = np.sqrt(E / (2.0 * rho * (1.0 + nu)))
+    c_l = np.sqrt(E / (rho * (1.0 - nu * nu))) if plane_stress else np.sqrt(E * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)))
+    k = (c_t / c_l) ** 2
+    f = lambda x: (2 - x * x) ** 2 - 4 * np.sqrt(1 - x * x) * np.sqrt(1 - k * x * x)  # noqa: E731
+    return float(c_l), float(c_t), float(brentq(f, 0.5, 1.0 - 1e-12) * c_t)
+
+
+@dataclass
+class Track:
+    """One branch's tip: sample times (s) and positions (m); parent: the track it split from."""
+
+    crack: int
+    parent: int | None
+    times: list = field(default_factory=list)
+    points: list = field(default_factory=list)
+    nodes: list = field(default_factory=list)
+    junction: int = -1  # a branch's node where it split from its parent
+
+
+@dataclass(frozen=True)
+class CrackTips:
+    """What crack_tips found: the tracks, the fitted tip speeds (track, time s, speed m/s), the
+    branching events (time s, x, y, z m), the crack length (m) at each sample."""
+
+    tracks: list
+    speeds: np.ndarray
+    branching: np.ndarray
+    sample_times: np.ndarray
+    length: np.ndarray
+    window_s: float
+
+    def metrics(self, c_r):
+        fastest = float(self.speeds[:, 2].max()) if len(self.speeds) else None
+        return {"max_crack_tip_speed_m_s": fastest, "crack_tip_speed_window_s": self.window_s,
+                "rayleigh_speed_m_s": c_r, "max_tip_speed_over_rayleigh": None if fastest is None else fastest / c_r,
+                "crack_tips": len(self.tracks), "branching_events": int(len(self.branching)),
+                "crack_length_m": float(self.length[-1]) if len(self.length) else 0.0}
+
+
+def _graph(points, r0):
+    import scipy.sparse as sp
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(points).query_pairs(LINK * r0, output_type="ndarray")
+    w = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+    n = len(points)
+    return sp.coo_matrix((np.r_[w, w], (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])), shape=(n, n)).tocsr()
+
+
+def _tips(graph, points, active, rank, r0):
+    """The cracks among the active nodes: ({first node: (tip nodes, longest path m)}, each node's
+    crack as its first node (-1 if inactive), each node's predecessor on its shortest path from
+    its crack's first node (-1 at the first node)); rank: each node's place in break order."""
+    from scipy.sparse.csgraph import connected_components, dijkstra
+    from scipy.spatial import cKDTree
+
+    idx = np.flatnonzero(active)
+    sub = graph[idx][:, idx]
+    n_c, lab = connected_components(sub, directed=False)
+    crack_of = np.full(len(active), -1)
+    pred = np.full(len(active), -1)
+    out = {}
+    for c in range(n_c):
+        members = np.flatnonzero(lab == c)
+        first = members[np.argmin(rank[idx[members]])]
+        crack_of[idx[members]] = idx[first]
+        g = sub[members][:, members]
+        d, before = dijkstra(g, indices=int(np.flatnonzero(members == first)[0]), return_predecessors=True)
+        pred[idx[members]] = np.where(before >= 0, idx[members][np.maximum(before, 0)], -1)
+        length = float(dijkstra(g, indices=int(np.argmax(d))).max())
+        pairs = cKDTree(points[idx[members]]).query_pairs(TIP_RADIUS * r0, output_type="ndarray")
+        around = d.copy()  # the largest path distance within TIP_RADIUS
+        np.maximum.at(around, pairs[:, 0], d[pairs[:, 1]])
+        np.maximum.at(around, pairs[:, 1], d[pairs[:, 0]])
+        tie = np.zeros(len(d), bool)  # an equal neighbour of lower index takes the tip
+        eq = d[pairs[:, 0]] == d[pairs[:, 1]]
+        tie[np.maximum(pairs[eq, 0], pairs[eq, 1])] = True
+        tips = members[(d >= TIP_RADIUS * r0) & (d >= around) & ~tie]
+        out[int(idx[first])] = (idx[tips].tolist(), length)
+    return out, crack_of, pred
+
+
+def _junction(pred, a, b):
+    """The node where the shortest paths from a crack's first node to nodes a and b part."""
+    on_a = set()
+    while a >= 0:
+        on_a.add(a)
+        a = pred[a]
+    while b not in on_a:
+        b = pred[b]
+    return b
+
+
+def crack_tips(log, x0, dt, r0, c_l, c_r):
+    """:class:`CrackTips` of a broken-bond log ((k, 3) step, id1, id2) at initial positions x0."""
+    empty = CrackTips([], np.zeros((0, 3)), np.zeros((0, 4)), np.zeros(0), np.zeros(0), 0.0)
+    if len(log) == 0:
+        return empty
+    points = 0.5 * (x0[log[:, 1] - 1] + x0[log[:, 2] - 1])
+    steps = log[:, 0]
+    rank = np.empty(len(steps), int)
+    rank[np.argsort(steps, kind="stable")] = np.arange(len(steps))
+    graph = _graph(points, r0)
+    every = max(1, int(round(SAMPLE_R0 * r0 / (c_r * dt))))
+    samples = np.arange(steps.min() + every, steps.max() + 2 * every, every)
+    reach = c_l * every * dt + TIP_RADIUS * r0
+    tracks, live, lengths = [], {}, []  # live: crack first node -> [track indices]
+    for s in samples:
+        found, crack_of, pred = _tips(graph, points, steps <= s, rank, r0)
+        lengths.append(sum(length for _, length in found.values()))
+        now = {}
+        for first, (tips, _) in found.items():
+            # this crack's previous tracks: those of every earlier crack that merged into it
+            old = [k for f, ks in live.items() if crack_of[f] == first for k in ks]
+            taken, mine = set(), []
+            for t in sorted(tips, key=lambda t: steps[t]):
+                p = points[t]
+                best = min((k for k in old if k not in taken), default=None,
+                           key=lambda k: np.linalg.norm(tracks[k].points[-1] - p))
+                if best is not None and np.linalg.norm(tracks[best].points[-1] - p) <= reach:
+                    taken.add(best)
+                    k = best
+                else:
+                    parent = min(old, key=lambda k: np.linalg.norm(tracks[k].points[-1] - p), default=None)
+                    tracks.append(Track(first, parent))
+                    k = len(tracks) - 1
+                    if parent is not None:  # where it split off: the node its path shares last with the parent's
+                        tracks[k].junction = _junction(pred, t, tracks[parent].nodes[-1])
+                tracks[k].times.append(s * dt)
+                tracks[k].points.append(p)
+                tracks[k].nodes.append(t)
+                mine.append(k)
+            now[first] = mine
+        live = now
+    speeds, branching = [], []
+    for k, tr in enumerate(tracks):
+        t, p = np.array(tr.times), np.array(tr.points)
+        for a in range(len(t) - FIT + 1):
+            v = np.polyfit(t[a:a + FIT], p[a:a + FIT], 1)[0]
+            speeds.append((k, float(np.mean(t[a:a + FIT])), float(np.linalg.norm(v))))
+        if tr.parent is not None and len(t) >= FIT:
+            branching.append((steps[tr.junction] * dt, *points[tr.junction]))
+    return CrackTips(tracks, np.array(speeds).reshape(-1, 3), np.array(branching).reshape(-1, 4),
+                     samples * dt, np.array(lengths), (FIT - 1) * every * dt)
+
+
+def tip_plot(path, tips, c_r, title):
+    """PNG: each track's distance from its first sample and its fitted speed against time, with
+    the Rayleigh speed and the branching events."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 6), dpi=120, sharex=True)
+    for k, tr in enumerate(tips.tracks):
+        if len(tr.times) < 2:
+            continue
+        p = np.array(tr.points)
+        a.plot(np.array(tr.times) * 1e6, np.linalg.norm(p - p[0], axis=1) * 1e3, lw=1, label=f"tip {k}" if k < 8 else None)
+        sel = tips.speeds[:, 0] == k
+        b.plot(tips.speeds[sel, 1] * 1e6, tips.speeds[sel, 2], lw=1)
+    for t in tips.branching[:, 0]:
+        for ax in (a, b):
+            ax.axvline(t * 1e6, color="0.6", ls=":", lw=0.8)
+    b.axhline(c_r, color="k", ls="--", lw=1, label=f"Rayleigh speed {c_r:.0f} m/s")
+    a.set_ylabel("tip distance from its start (mm)")
+    b.set_ylabel(f"tip speed (m/s), fit over {tips.window_s * 1e6:.2g} us")
+    b.set_xlabel("time (us)")
+    a.set_title(title)
+    if tips.tracks:
+        a.legend(fontsize=7, ncol=2)
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
