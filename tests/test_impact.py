@@ -335,3 +335,19 @@ def test_lammps_break_energy_type_by_type(tmp_path):
     assert e_lmp["released_method"].startswith("exact")
     assert e_lmp["released_by_breaks_J"] == pytest.approx(e_ref["released_by_breaks_J"], rel=1e-9)
     assert abs(e_lmp["relative_drift"]) < 1e-4
+
+
+def test_load_filter_is_cfc_600():
+    """The filtered load's filter: -3 dB at 1000 Hz (CFC 600), flat at 100 Hz, no phase shift,
+    and a 5 kHz ringing cut below 5 %."""
+    from hlpm_lammps.analysis.impact import filtered_load
+
+    t = np.arange(200000) * 1e-6  # 0.2 s at 1 MHz
+    window = slice(50000, 150000)  # away from the ends
+    for f, lo, hi in ((100.0, 0.999, 1.001), (1000.0, 0.70, 0.715), (5000.0, 0.0, 0.05)):
+        x = np.sin(2 * np.pi * f * t)
+        y = filtered_load(t, x)
+        gain = np.max(np.abs(y[window])) / np.max(np.abs(x[window]))
+        assert lo <= gain <= hi, (f, gain)
+        if f == 100.0:
+            assert np.max(np.abs(y[window] - x[window])) < 2e-3  # zero phase: in step with the input

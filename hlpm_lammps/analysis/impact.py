@@ -6,9 +6,18 @@ counted from first contact (RF > 0), as a drop-weight test's record starts:
 peak_load_N = max RF; time_of_peak_s; deflection_at_peak_m = impactor travel along g since
 contact; impact_energy_J = energy the specimen absorbed from contact to the end of the run,
 M V_c^2 / 2 - M V_end^2 / 2 + M g d (V_c at contact, d the travel since contact).
-time_of_first_break_s and deflection_at_first_break_m: the same at the first bond broken after
-contact (None without one).  A peak before it is not caused by bond failure (on the beams: contact
-ringing).
+time_of_first_break_s, deflection_at_first_break_m and load_at_first_break_N: the same at the
+first bond broken after contact (None without one).  A peak before it is not caused by bond
+failure (on the beams: contact ringing).
+
+Filtered load, as instrumented-impact practice filters a load cell's record: RF through the
+channel-frequency-class filter of SAE J211-1 / ISO 6487, CFC 600 (LOAD_CFC): a two-pole
+Butterworth low pass with its corner at 2.0775 x CFC Hz, run forward and backward (four poles,
+no phase shift; -3 dB at 1000 Hz).  Why CFC 600: the raw RF of these runs rings with the
+contact (the beam loses and regains contact with the nose; on vinylester_indentation the load's
+spectrum peaks near 4 kHz), while the load pulse itself lasts 1-2 ms (its fundamental below
+500 Hz); 1 kHz lies between.  filtered_peak_load_N and time_of_filtered_peak_s are the filtered
+record's maximum; filtered_load_at_first_break_N its value at the first break.
 """
 
 import numpy as np
@@ -40,6 +49,26 @@ def reaction_force(series, info):
     return -((f - weight) @ axis)
 
 
+LOAD_CFC = 600  # SAE J211-1 channel frequency class of the filtered load
+
+
+def filtered_load(t, rf, cfc=LOAD_CFC):
+    """RF through the CFC filter (four-pole phaseless Butterworth, -3 dB at 5/3 x cfc Hz); RF
+    unchanged when the series is sampled too coarsely for it (corner at or above Nyquist)."""
+    from scipy.signal import butter, filtfilt
+
+    fs = 1.0 / float(np.median(np.diff(t)))
+    corner = 2.0775 * cfc
+    if len(rf) < 16 or corner >= 0.5 * fs:
+        return rf.copy()
+    b, a = butter(2, corner, fs=fs)
+    return filtfilt(b, a, rf)
+
+
+def load_filter_note(cfc=LOAD_CFC):
+    return f"SAE J211-1 CFC {cfc}: 2-pole Butterworth at {2.0775 * cfc:.0f} Hz forward and backward (-3 dB at {5 * cfc / 3:.0f} Hz)"
+
+
 def impact_metrics(series, info):
     t = series["v_t"]
     rf = reaction_force(series, info)
@@ -51,9 +80,13 @@ def impact_metrics(series, info):
     touching = np.flatnonzero(rf > 0)
     if touching.size == 0:
         return {"peak_load_N": 0.0, "time_of_peak_s": None, "deflection_at_peak_m": None, "impact_energy_J": 0.0,
-                "contact_time_s": None, "time_of_first_break_s": None, "deflection_at_first_break_m": None}
+                "contact_time_s": None, "time_of_first_break_s": None, "deflection_at_first_break_m": None,
+                "load_at_first_break_N": None, "filtered_peak_load_N": 0.0, "time_of_filtered_peak_s": None,
+                "filtered_load_at_first_break_N": None, "load_filter": load_filter_note()}
     c = touching[0]
     k = int(np.argmax(rf))
+    rf_f = filtered_load(t, rf)
+    kf = int(np.argmax(rf_f))
     broken = series[info["series_columns"][3]]  # deck.broken_column: cumulative broken bonds
     b = np.flatnonzero(broken[c:] > (broken[c - 1] if c > 0 else 0))
     b = c + int(b[0]) if b.size else None
@@ -65,6 +98,11 @@ def impact_metrics(series, info):
         "contact_time_s": float(t[c]),
         "time_of_first_break_s": None if b is None else float(t[b] - t[c]),
         "deflection_at_first_break_m": None if b is None else float(travel[b] - travel[c]),
+        "load_at_first_break_N": None if b is None else float(rf[b]),
+        "filtered_peak_load_N": float(rf_f[kf]),
+        "time_of_filtered_peak_s": float(t[kf] - t[c]),
+        "filtered_load_at_first_break_N": None if b is None else float(rf_f[b]),
+        "load_filter": load_filter_note(),
     }
 
 
@@ -94,14 +132,19 @@ def impact_plots(rundir, series, info, case_name, m):
     axis = down(info)
     travel = impactor_vector(series, "u", info) @ axis
     c = int(np.flatnonzero(rf > 0)[0])
+    filtered = filtered_load(t, rf)
     tc, dc = t[c:] - t[c], travel[c:] - travel[c]
     exp = EXPERIMENT.get(case_name, {})
     for name, x, xlabel, xscale, key in (("load_time.png", tc, "time since contact (ms)", 1e3, "time_of_peak_s"),
                                          ("load_deflection.png", dc, "impactor travel since contact (mm)", 1e3,
                                           "deflection_at_peak_m")):
         fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
-        ax.plot(x * xscale, rf[c:], lw=1, label="HLPM (this run)")
+        ax.plot(x * xscale, rf[c:], lw=0.8, color="C0", alpha=0.6, label="HLPM (this run), raw")
+        ax.plot(x * xscale, filtered[c:], lw=1.4, color="C1", label=f"filtered, CFC {LOAD_CFC}")
         ax.plot([m[key] * xscale], [m["peak_load_N"]], "o", color="C0")
+        if m.get("time_of_first_break_s") is not None:
+            at = m["time_of_first_break_s"] if key == "time_of_peak_s" else m["deflection_at_first_break_m"]
+            ax.plot([at * xscale], [m["load_at_first_break_N"]], "x", color="k", label="first break")
         if key in exp:
             ax.axvline(exp[key] * xscale, color="C3", ls="--", label=f"experiment: peak at {exp[key] * xscale:.3g}")
         if "peak_load_N" in exp:

@@ -96,8 +96,11 @@ def rows_for(rundir, summary, case, info):
                                  f"within {100 * tol:.0f} %", v is not None and abs(v / exp[key] - 1) <= tol))
             elif key in m:
                 rows.append(_row(key, m.get(key), "-", "-", None))
-        for key in ("time_of_first_break_s", "deflection_at_first_break_m"):
+        for key in ("time_of_first_break_s", "deflection_at_first_break_m", "load_at_first_break_N"):
             rows.append(_row(key, m.get(key), "a peak before it is not caused by bond failure", "-", None))
+        for key in ("filtered_peak_load_N", "time_of_filtered_peak_s", "filtered_load_at_first_break_N"):
+            if key in m:
+                rows.append(_row(key, m.get(key), m.get("load_filter", "-"), "-", None))
     if "fracture" in case.get("outputs", {}).get("metrics", []):
         rows.append(_row("bonds_broken", m.get("bonds_broken"), "crack pattern only", "> 0", (m.get("bonds_broken") or 0) > 0))
         rows.append(_row("crack_initiation_time_s", m.get("crack_initiation_time_s"), "-", "-", None))
