@@ -35,7 +35,7 @@ def lattice_case(cols, rows, n_steps):
         f"protocol.n_steps={n_steps}", f"outputs.dump_every={n_steps}", "outputs.series_every=100",
         "outputs.thermo_every=1000", "interaction.breaking=true",
         # 20 MPa keeps every bond below eps_max (even after reflections), so the work per step is
-        # stationary: fix bond/break checks every bond every step but finds none to break
+        # stationary: fix hlpm/break checks every bond every step but finds none to break
         "loads.0.stress=20.0e6",
     ])
 

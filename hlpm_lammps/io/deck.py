@@ -22,7 +22,7 @@ RUN_MARKER = "# ---- run ----"
 
 
 UNBREAKABLE_REACH = 1.5  # an unbreakable bond's reach in units of its r0, for the ghost cut-off
-COMM_FACTOR = 2.2  # ghost cut-off over the longest bond reach (fix bond/break needs 1-3 neighbours)
+COMM_FACTOR = 2.2  # ghost cut-off over the longest bond reach (kept from fix bond/break, which needed 1-3 neighbours)
 NSQ_MAX_PARTICLES = 2000  # models with rigid bodies below this size use neighbor nsq, above it multi
 DPD_SEED = 4928459  # dpd/ext/tstat's seed: irrelevant at T = 0 (no noise), fixed for reproducible decks
 
@@ -85,8 +85,9 @@ def _special_line(model):
 
     lj/coul, not lj alone: with coul at its default 0 0 0 (and without any special_bonds line)
     LAMMPS keeps every particle's 1-3 and 1-4 neighbours in its special list (212 a particle on
-    the cubic plate, against 18 bonded ones), which fix bond/break scans for every particle at
-    every break; there are no charges, so the coul factors change nothing else."""
+    the cubic plate, against 18 bonded ones); fix hlpm/break requires the 1-2 lists alone (it
+    edits them in place at each break).  There are no charges, so the coul factors change
+    nothing else."""
     return [f"special_bonds   lj/coul {model.law.special_lj}"]
 
 
