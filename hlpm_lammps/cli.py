@@ -18,7 +18,7 @@ def cmd_run(args):
     from .runner import run_case
 
     case = _case(args)
-    summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet)
+    summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet, overwrite=args.overwrite)
     if summary is not None:
         out = Path(args.out) if args.out else Path("runs") / case.name
         print(f"run directory: {out}", file=sys.stderr)
@@ -28,9 +28,13 @@ def cmd_run(args):
 
 
 def _warn_health(summary):
-    """One stderr line per failed health check (summary.json's health block)."""
+    """One stderr line per failed health check (summary.json's health block), and one for a run
+    that stopped before its last step."""
     from .analysis.health import warnings
 
+    if not summary.get("complete", True):
+        print(f"hlpm: warning: incomplete run: it reached step {summary['last_step']} of {summary['n_steps']}",
+              file=sys.stderr)
     for line in warnings(summary["health"]):
         print(f"hlpm: warning: {line}", file=sys.stderr)
 
@@ -38,7 +42,7 @@ def _warn_health(summary):
 def cmd_deck(args):
     from .runner import write_deck
 
-    model = write_deck(_case(args), args.out)
+    model = write_deck(_case(args), args.out, overwrite=args.overwrite)
     print(
         f"wrote {args.out}/data.lmp and {args.out}/in.lmp ({model.n_particles} particles, {model.n_bonds} bonds, "
         f"{model.n_steps} steps of {model.dt:.4g} s); run with: cd {args.out} && lmp -in in.lmp",
@@ -51,11 +55,15 @@ def cmd_verify(args):
     from .verify import compare, report_lines
 
     case = _case(args)
-    if args.out:
-        out = compare(case, args.out, progress=not args.quiet, ranks=args.ranks)
+    opts = dict(progress=not args.quiet, ranks=args.ranks, overwrite=args.overwrite)
+    if args.out or args.keep:
+        base = args.out or tempfile.mkdtemp(prefix=f"hlpm-verify-{case.name}-")
+        out = compare(case, base, **opts)
+        print(f"verify: the runs are in {base}/ (reference, lammps, lammps_twin)", file=sys.stderr)
     else:  # the run directories go with the temporary folder
         with tempfile.TemporaryDirectory(prefix=f"hlpm-verify-{case.name}-") as base:
-            out = compare(case, base, progress=not args.quiet, ranks=args.ranks)
+            out = compare(case, base, **opts)
+        print("verify: the runs were in a temporary folder, now removed (--keep or --out keeps them)", file=sys.stderr)
     for line in report_lines(out):
         print(line, file=sys.stderr)
     print(json.dumps(out))
@@ -137,11 +145,13 @@ def parser():
     r.add_argument("--engine", choices=("lammps", "reference"), default="lammps")
     r.add_argument("--out", help="run directory (default runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--overwrite", action="store_true", help="replace a run already in --out (its outputs are removed first)")
     r.set_defaults(func=cmd_run)
 
     d = sub.add_parser("deck", help="write data.lmp + in.lmp that `lmp -in in.lmp` runs unchanged")
     with_case(d)
     d.add_argument("--out", required=True)
+    d.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     d.set_defaults(func=cmd_deck)
 
     v = sub.add_parser("verify", help="run both engines and compare; exit 1 on disagreement")
@@ -149,6 +159,8 @@ def parser():
     v.add_argument("--out", help="folder for the three run directories: reference, lammps and lammps_twin "
                    "(default: a temporary one)")
     v.add_argument("--ranks", type=int, default=1, help="MPI ranks of the LAMMPS run (mpiexec -n RANKS; default 1)")
+    v.add_argument("--keep", action="store_true", help="keep the runs (in a new temporary folder, printed) when no --out")
+    v.add_argument("--overwrite", action="store_true", help="replace runs already in --out")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=cmd_verify)
 

@@ -29,25 +29,43 @@ def atomic_write_json(path, obj):
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
-def check_outdir(outdir, case):
-    """Refuse an output directory that holds another case (or files that are no run).
+def usable_outdir(outdir):
+    """CaseError unless outdir is a folder this process can create or write in."""
+    outdir = Path(outdir)
+    if outdir.exists() and not outdir.is_dir():
+        raise CaseError(f"--out {outdir}: is a file, not a folder; choose another --out")
+    probe = outdir
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise CaseError(f"--out {outdir}: {probe} is not writable; choose another --out")
+    return outdir
+
+
+def check_outdir(outdir, case, overwrite=False):
+    """Refuse an output directory that holds a run (unless overwrite), another case, or files
+    that are no run.
 
     The resolved cases are compared as parsed TOML, not as text: a case.toml another version
     wrote (its own layout) still matches the same case."""
-    outdir = Path(outdir)
+    outdir = usable_outdir(outdir)
     text = dumps_toml(case.to_dict())
     if outdir.exists() and any(outdir.iterdir()):
         old = outdir / "case.toml"
         if not old.exists():
             raise CaseError(f"--out {outdir}: the folder is not empty and holds no run (no case.toml); choose another")
+        if overwrite:
+            return text
         try:
             same = tomllib.loads(old.read_text()) == tomllib.loads(text)
         except (tomllib.TOMLDecodeError, UnicodeDecodeError):
             same = False
         if not same:
-            raise CaseError(
-                f"--out {outdir}: the folder holds a run of a different case or settings; choose another --out or remove it"
-            )
+            raise CaseError(f"--out {outdir}: the folder holds a run of a different case or settings; "
+                            "pass --overwrite to replace it, or choose another --out")
+        if any((outdir / f).exists() for f in RUN_OUTPUTS):
+            raise CaseError(f"--out {outdir}: holds a run of this case already; pass --overwrite to replace it, "
+                            "or choose another --out")
     return text
 
 
@@ -55,15 +73,33 @@ def check_outdir(outdir, case):
 # outputs left unconverted otherwise)
 STALE = ("summary.json", "results.h5", "series.dat", "dump.lammpstrj", "bonds.dump", "broken_bonds.dat", "engine.json",
          "data.lmp", "in.lmp", "log.lammps", "bonds.table", SI_MARKER, "fracture_density.png", "load_time.png",
-         "load_deflection.png")
+         "load_deflection.png", "crack_tips.png", "hlpm_break.so")
+RUN_OUTPUTS = ("series.dat", "dump.lammpstrj", "summary.json")  # a folder with any of them holds a run
 
 
-def prepare(outdir, model):
-    """Create/refresh the run directory: case.toml, model.json; drop stale results.
+def require_rundir(path):
+    """CaseError unless path is a run directory with outputs to read (model.json, case.toml and
+    series.dat); returns it as a Path."""
+    path = Path(path)
+    if not path.exists():
+        raise CaseError(f"{path}: no such run directory")
+    if not path.is_dir():
+        raise CaseError(f"{path}: is a file, not a run directory")
+    missing = [f for f in ("model.json", "case.toml") if not (path / f).exists()]
+    if missing:
+        raise CaseError(f"{path}: not a run directory (no {' or '.join(missing)}); give a folder that hlpm run or hlpm deck wrote")
+    if not (path / "series.dat").exists() or not (path / "dump.lammpstrj").exists():
+        raise CaseError(f"{path}: holds no outputs yet (no series.dat or dump.lammpstrj): the run has not started")
+    return path
+
+
+def prepare(outdir, model, overwrite=False):
+    """Create/refresh the run directory: case.toml, model.json; drop stale results (a folder
+    holding a run only with overwrite).
 
     The engines write their own inputs (data.lmp, in.lmp)."""
     outdir = Path(outdir)
-    text = check_outdir(outdir, model.case)
+    text = check_outdir(outdir, model.case, overwrite)
     outdir.mkdir(parents=True, exist_ok=True)
     for stale in STALE:
         p = outdir / stale

@@ -14,9 +14,10 @@ def default_outdir(case):
     return Path("runs") / case.name
 
 
-def run_case(case, engine="lammps", outdir=None, progress=True, **options):
+def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False, **options):
     """Build, run and analyse ``case``; returns (summary dict or None on ranks > 0, Result).
-    options: the engine's own (LAMMPS: chunks, timing, perturb)."""
+    overwrite: replace a run already in outdir (else CaseError); options: the engine's own
+    (LAMMPS: chunks, timing, perturb)."""
     outdir = Path(outdir) if outdir is not None else default_outdir(case)
     rank, size = _mpi.env_rank(), _mpi.env_size()
     if engine == "reference" and size > 1:
@@ -25,7 +26,7 @@ def run_case(case, engine="lammps", outdir=None, progress=True, **options):
     eng = get_engine(engine)
     eng.check(model)
     if rank == 0:
-        prepare(outdir, model)
+        prepare(outdir, model, overwrite)
     result = eng.run(model, outdir, progress=progress, **options)
     if result.rank != 0:
         _mpi.barrier()
@@ -45,7 +46,7 @@ def _finish(engine, outdir, result):
     return analyse(outdir)
 
 
-def write_deck(case, outdir):
+def write_deck(case, outdir, overwrite=False):
     """``hlpm deck``: data.lmp + in.lmp (+ case.toml, model.json) that ``lmp -in in.lmp`` runs."""
     from .engines.lammps import write_deck as _write
 
@@ -54,7 +55,7 @@ def write_deck(case, outdir):
     model = build_model(case)
     get_engine("lammps").check(model)
     outdir = Path(outdir)
-    prepare(outdir, model)
+    prepare(outdir, model, overwrite)
     write_data(model, outdir / "data.lmp", model.units)
     _write(model, outdir)
     return model

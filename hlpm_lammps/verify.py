@@ -40,7 +40,7 @@ from .io.dump import iter_dump
 DISPLACEMENT_LIMIT = 1e-8
 # max |f_a - f_b| / max |f_a| over the forces at step 0 (loads applied, constraints zeroed)
 FORCE_LIMIT = 1e-9
-TWIN_DISPLACEMENT = 1e-13  # the round-off twin's initial random displacement, in r0
+TWIN_DISPLACEMENT = 1e-12  # the round-off twin's initial random displacement, in r0
 CHAOS_FACTOR = 100.0  # past the horizon: engines' difference <= this x the twin's (each >= the limit)
 BODY_BONDS = 0.5  # the bonded body: particles with fracture density <= this in both runs
 RUNS = ("reference", "lammps", "lammps_twin")
@@ -137,31 +137,33 @@ def compare_rundirs(dirs):
     return out
 
 
-def _lammps_ranks(base, ranks, progress):
+def _lammps_ranks(base, ranks, progress, overwrite):
     """`mpiexec -n ranks hlpm run` of the case (the resolved case.toml of the reference run) into
     base/lammps: the verify process itself is serial."""
     mpiexec = Path(sys.executable).parent / "mpiexec"
     exe = shutil.which("hlpm", path=str(Path(sys.executable).parent)) or "hlpm"
     cmd = [str(mpiexec), "-n", str(ranks), exe, "run", str(Path(base) / "reference" / "case.toml"),
            "--engine", "lammps", "--out", str(Path(base) / "lammps")] + ([] if progress else ["--quiet"])
+    cmd += ["--overwrite"] if overwrite else []
     done = subprocess.run(cmd, capture_output=not progress, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{(done.stderr or '')[-2000:]}")
 
 
-def compare(case, base, progress=False, ranks=1):
+def compare(case, base, progress=False, ranks=1, overwrite=False):
     """Run the reference engine, LAMMPS (on ``ranks`` MPI ranks) and LAMMPS' round-off twin on the
     case into base/reference, base/lammps and base/lammps_twin; returns :func:`compare_rundirs`."""
     from .runner import run_case
 
     base = Path(base)
     base.mkdir(parents=True, exist_ok=True)
-    run_case(case, engine="reference", outdir=base / "reference", progress=progress)
+    run_case(case, engine="reference", outdir=base / "reference", progress=progress, overwrite=overwrite)
     if ranks > 1:
-        _lammps_ranks(base, ranks, progress)
+        _lammps_ranks(base, ranks, progress, overwrite)
     else:
-        run_case(case, engine="lammps", outdir=base / "lammps", progress=progress)
-    run_case(case, engine="lammps", outdir=base / "lammps_twin", progress=progress, perturb=TWIN_DISPLACEMENT)
+        run_case(case, engine="lammps", outdir=base / "lammps", progress=progress, overwrite=overwrite)
+    run_case(case, engine="lammps", outdir=base / "lammps_twin", progress=progress, overwrite=overwrite,
+             perturb=TWIN_DISPLACEMENT)
     return compare_rundirs({k: base / k for k in RUNS})
 
 

@@ -1,5 +1,6 @@
 """Bad input: one clear line naming the field and the allowed range, exit code 2, no complete-looking run."""
 
+import json
 import subprocess
 import sys
 
@@ -64,9 +65,12 @@ def test_outdir_holding_another_case_refused(tmp_path):
     # the same case with another setting is a different case too
     p = _cli("run", str(case_path("wave_1d_dynamic")), "--out", str(out), "--quiet", "--set", "protocol.dt_safety=0.4")
     assert p.returncode == 2
-    # re-running the same case into its own folder is allowed
+    # re-running the same case into its own folder needs --overwrite, which replaces the run
     p = _cli("run", str(case_path("wave_1d_dynamic")), "--out", str(out), "--quiet")
+    assert p.returncode == 2 and "holds a run of this case already; pass --overwrite" in p.stderr
+    p = _cli("run", str(case_path("wave_1d_kinematic")), "--out", str(out), "--quiet", "--overwrite")
     assert p.returncode == 0, p.stderr
+    assert json.loads((out / "summary.json").read_text())["case"] == "wave_1d_kinematic"
 
 
 def test_set_syntax_errors():

@@ -37,7 +37,7 @@ UNITS = {"m", "m/s", "s", "J", "N", "1"}
 SUMMARY_TYPES = {
     "case": str, "engine": str, "n_particles": int, "n_bonds": int, "n_angles": int, "n_steps": int,
     "dt_s": float, "dt_stable_s": float, "wall_s": float, "bonds_broken": int, "energy": dict, "metrics": dict,
-    "health": dict,
+    "health": dict, "complete": bool, "last_step": int,
 }
 CHECK_KEYS = {"ok", "value", "bound", "unit", "what"}
 ENERGY_TYPES = {
@@ -188,7 +188,8 @@ class TestEngineContract:
         assert s == run.summary
         assert set(s) == set(SUMMARY_TYPES)
         for key, t in SUMMARY_TYPES.items():
-            assert isinstance(s[key], t) and not isinstance(s[key], bool), key
+            assert isinstance(s[key], t) and (t is bool or not isinstance(s[key], bool)), key
+        assert s["complete"] and s["last_step"] == model.n_steps
         assert set(s["energy"]) == set(ENERGY_TYPES)
         for key, t in ENERGY_TYPES.items():
             assert isinstance(s["energy"][key], t), key

@@ -136,10 +136,10 @@ def test_quartic_unbreakable_refused_before_anything_is_written(tmp_path):
 
 
 def test_quartic_rerun_into_the_same_folder_is_converted_again(tmp_path):
-    """A refreshed run directory drops the previous run's SI marker: a rerun's micrometre outputs
+    """A run directory refreshed by overwrite drops the previous run's SI marker: a rerun's micrometre outputs
     are converted too, and its summary equals the first run's."""
     c = case("wave_2d_kinematic", *Q, STRIP16, "loads.0.velocity=[-20.0, 0.0]", "protocol.n_steps=600")
     first, _ = run_case(c, "lammps", tmp_path / "run", progress=False)
-    again, _ = run_case(c, "lammps", tmp_path / "run", progress=False)
+    again, _ = run_case(c, "lammps", tmp_path / "run", progress=False, overwrite=True)
     assert first["bonds_broken"] == again["bonds_broken"] > 0
     assert again["energy"] == first["energy"]

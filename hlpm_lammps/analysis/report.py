@@ -138,7 +138,13 @@ def composite(paths, out, titles):
 
 def report(dirs, out_dir=None):
     """Write report.md (in out_dir, default the first run's parent) and return its path."""
-    dirs = [Path(d) for d in dirs]
+    from ..errors import CaseError
+    from ..rundir import require_rundir
+
+    dirs = [require_rundir(d) for d in dirs]
+    for d in dirs:
+        if not (d / "summary.json").exists():
+            raise CaseError(f"{d}: has no summary.json (an unfinished run): run hlpm analyse {d} first")
     out_dir = Path(out_dir) if out_dir else dirs[0].parent
     out_dir.mkdir(parents=True, exist_ok=True)
     lines = ["# hlpm_lammps report", "",
@@ -150,12 +156,13 @@ def report(dirs, out_dir=None):
         info = json.loads((d / "model.json").read_text())
         with open(d / "case.toml", "rb") as fh:
             case = tomllib.load(fh)
-        lines += [f"## {summary['case']} ({summary['engine']})", "", case.get("description", ""), "",
+        incomplete = ([f"**Incomplete run: it reached step {summary['last_step']} of {summary['n_steps']}**; "
+                       "its figures stop there.", ""] if not summary.get("complete", True) else [])
+        lines += [f"## {summary['case']} ({summary['engine']})", "", *incomplete, case.get("description", ""), "",
                   f"{summary['n_particles']} particles, {summary['n_bonds']} bonds, {summary['n_angles']} angles, "
                   f"{summary['n_steps']} steps of {summary['dt_s']:.3g} s, wall {summary['wall_s'] or 0:.3g} s, "
                   f"bonds broken {summary['bonds_broken']}, energy drift {summary['energy']['relative_drift']:.3g}"
-                  + (" (LAMMPS' breaks counted at each type's energy at r_break: bonds held past it, one"
-                     " break per atom per check, take more)"
+                  + (" (bond_style quartic's breaks counted at each type's energy at Rc)"
                      if summary["energy"]["released_method"].startswith("estimated") and summary["bonds_broken"] else ""),
                   "",
                   "| figure | measured | paper | check | result |", "|---|---|---|---|---|"]

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.dump import first_frame, read_series
-from ..rundir import atomic_write_json
+from ..rundir import atomic_write_json, require_rundir
 from . import waves
 from .bonds import broken_bond_log
 from .energy import energy_balance
@@ -97,7 +97,7 @@ def _wall_s(rundir, meta):
 
 def analyse(rundir, engine=None, wall_s=None):
     """Write results.h5 and summary.json for a finished run; returns the summary dict."""
-    rundir = Path(rundir)
+    rundir = require_rundir(rundir)
     info, case, meta = _read_inputs(rundir)
     engine = engine or meta.get("engine", "lammps")
     if engine == "lammps" and info.get("deck_length_per_m", 1.0) != 1.0:
@@ -113,6 +113,9 @@ def analyse(rundir, engine=None, wall_s=None):
     scan = scan_dump(rundir, info)  # the health checks' pass over the dump, which ends on its last frame
     frame = scan.last
     metrics, tips = _metrics(rundir, case, info, series, log, frame)
+    # the last step reached: the last dump frame's (both engines dump the run's last step, after
+    # it; series.dat's rows come every outputs.series_every steps only)
+    last_step = max(int(frame[0]) if frame is not None else 0, int(series["TimeStep"][-1]) if len(series["TimeStep"]) else 0)
     summary = {
         "case": info["case"],
         "engine": engine,
@@ -123,6 +126,8 @@ def analyse(rundir, engine=None, wall_s=None):
         "dt_s": info["dt_s"],
         "dt_stable_s": info["dt_stable_s"],
         "wall_s": wall_s,
+        "complete": bool(last_step == info["n_steps"]),
+        "last_step": last_step,
         "bonds_broken": int(series[info["series_columns"][3]][-1]),  # deck.broken_column
         "energy": balance.summary(),
         "metrics": metrics,

@@ -14,11 +14,17 @@ def load_raw(path):
     path = Path(path)
     if not path.exists():
         raise CaseError(f"case file {path} does not exist")
+    if path.is_dir():
+        raise CaseError(f"case file {path} is a folder; give a case file (TOML), e.g. cases/nylon66_indentation.toml")
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise CaseError(f"{path}: not a text file (a case file is TOML text)") from None
+    except OSError as exc:
+        raise CaseError(f"case file {path}: cannot be read ({exc.strerror})") from None
 
 
 def load_case(path, overrides=()):
