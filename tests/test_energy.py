@@ -49,12 +49,12 @@ def test_lammps_counts_removals_as_the_reference_does(tmp_path):
     hlpm/break breaks the reference engine's bonds at the same steps, and its count of what the
     bonds and their angles took (energy plus half kick) equals the reference engine's to 1e-6
     (the engines' trajectories agree to ~1e-12 over this run; the angles' half kick is a central
-    difference with a relative error ~1e-10); LAMMPS' balance then closes as the reference's
-    (series every step: the work of the pulled edges is a trapezoid sum over series rows, and
-    every 10 steps it misses 14 % of the breaking plate's ringing)."""
+    difference with a relative error ~1e-10); LAMMPS' balance then closes as the reference's,
+    with series rows every 10 steps: the pulled edges' work is summed at every step (v_work;
+    summed over the series rows it missed 14 % of the breaking plate's ringing)."""
     from hlpm_lammps.analysis.bonds import broken_bond_log
 
-    c = small_fracture("outputs.series_every=1")
+    c = small_fracture()
     out = {e: run_case(c, e, tmp_path / e, progress=False)[0] for e in ("reference", "lammps")}
     assert out["lammps"]["n_angles"] > 0 and out["lammps"]["bonds_broken"] > 50
     logs = [{tuple(r) for r in broken_bond_log(tmp_path / e).tolist()} for e in ("reference", "lammps")]
@@ -63,4 +63,5 @@ def test_lammps_counts_removals_as_the_reference_does(tmp_path):
     assert lmp["released_method"].startswith("exact")
     assert lmp["released_by_breaks_J"] == pytest.approx(ref["released_by_breaks_J"], rel=1e-6)
     assert lmp["relative_drift"] == pytest.approx(ref["relative_drift"], abs=1e-6)
-    assert abs(lmp["relative_drift"]) < 1e-2
+    assert lmp["work_of_loads_J"] == pytest.approx(ref["work_of_loads_J"], rel=1e-9)
+    assert abs(lmp["relative_drift"]) < 5e-3

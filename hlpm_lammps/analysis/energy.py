@@ -9,8 +9,8 @@ bonds inside LAMMPS' force pass without reporting them: there R is estimated as 
 bond holds at r_break, type by type (model.json break_energy_J), per broken bond.  W is the work
 of the loads: tractions through the ``fix addforce`` energy (-sum x.F, relative to its initial
 value), prescribed velocities through the constraint force (minus the internal force on the
-group, whose sum ``fix setforce`` reports) times the velocity, integrated by the trapezoid rule
-over series samples.  relative_drift is (E_final - E_initial) / max over the run of (KE + PE).
+group, whose sum ``fix setforce`` reports) times the velocity, summed by the trapezoid rule over
+every step by the engine (series column v_work<i>).  relative_drift is (E_final - E_initial) / max over the run of (KE + PE).
 """
 
 from dataclasses import dataclass
@@ -58,7 +58,9 @@ def external_work(series, info):
         if load["kind"] == "traction":
             e = series[f"f_load{i}"]
             w += -(e - e[0])
-        elif load["kind"] == "velocity" and any(load["velocity_m_s"]):
+        elif load["kind"] == "velocity" and any(load["velocity_m_s"]) and f"v_work{i}" in series:
+            w += series[f"v_work{i}"]  # summed step by step by the engine
+        elif load["kind"] == "velocity" and any(load["velocity_m_s"]):  # a run directory from before v_work
             vel = np.asarray(load["velocity_m_s"])
             power = -sum(series[f"f_load{i}[{a + 1}]"] * vel[a] for a in range(3))
             t = series["v_t"]

@@ -74,6 +74,7 @@ class _State:
         self.field, self.x, self.v = field, x, v
         self.step = self.n_broken = self.n_crushed = 0
         self.f = self.pe = self.load_sums = None
+        self.power = {}  # velocity load i: (P at step 0, sum of P over the steps so far, P now), W
 
 
 def _forces(model, field, fext, fixed, x, v):
@@ -126,8 +127,16 @@ def run(model, outdir, *, progress=True):
     def force_pass():
         st.f, st.pe, st.load_sums = _forces(model, field, fext, fixed, st.x, st.v)
 
+    def add_power():  # the loads' power at this step, summed as the deck's v_work (io.columns.work_commands)
+        for i, load in enumerate(model.loads):
+            if load.kind == "velocity" and np.any(load.velocity != 0):
+                p = -sum(st.load_sums[f"f_load{i}[{a + 1}]"] * load.velocity[a] for a in range(3))
+                p0, total, _ = st.power.get(i, (p, 0.0, p))
+                st.power[i] = (p0, total + p, p)
+
     t0 = time.perf_counter()
     force_pass()
+    add_power()
     series.record(st)
     dump.write_frame(0, st.x, st.v, field.bonds.pairs)
     bar = tqdm(total=model.n_steps, desc=f"reference {model.name}", unit="step", disable=not progress, mininterval=1.0)
@@ -140,6 +149,7 @@ def run(model, outdir, *, progress=True):
             st.n_broken += len(br)
             log.add(step, br)
         force_pass()
+        add_power()
         st.v += dtfm * st.f
         if step % model.series_every == 0:
             series.record(st)

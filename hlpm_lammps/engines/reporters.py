@@ -30,6 +30,8 @@ class SeriesReporter:
                 "c_epot": state.pe, "v_ncomp": state.n_crushed, "v_edriver": state.field.released_driver,
                 RELEASED.name: state.field.released, EXTRA_RELEASED: state.field.released, **state.load_sums}
         vals["f_brk[2]"] = vals["v_nbroken"] = vals["v_nobreak"] = state.n_broken
+        for i, (p0, total, p) in state.power.items():
+            vals[f"v_work{i}"] = m.dt * (total - 0.5 * (p0 + p))
         for name, j, x0 in self._probes:
             for a, ax in enumerate(self._axes):
                 vals[f"{name}u{ax}"] = x[j, a] - x0[a]

@@ -16,7 +16,7 @@ from ..native import PLUGIN_FILE, SOURCE
 
 BREAK_LOG = "broken_bonds.dat"  # every break's step and ids, both engines
 from ..units import deck_number
-from .columns import broken_column, impactor_columns, probe_columns, series_names
+from .columns import broken_column, impactor_columns, load_columns, probe_columns, series_names
 
 RUN_MARKER = "# ---- run ----"
 
@@ -252,7 +252,7 @@ def render(model):
         load_commands="\n".join(loads) or "# (none)",
         enforce2d="fix             plane all enforce2d" if model.dimension == 2 else "",
         break_commands="\n".join(_break_commands(model)),
-        probe_variables="\n".join(c.command for c in probe_columns(model)),
+        probe_variables="\n".join(c.command for c in probe_columns(model) + load_columns(model) if c.command),
         impactor_commands=_impactor_commands(model),
         neigh_style=_neigh_style(model),
         series_every=model.series_every,
