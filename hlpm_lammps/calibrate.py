@@ -14,6 +14,7 @@ import copy
 import math
 
 from .case import Case
+from .errors import CaseError
 from .model import build_model
 from .statics import tension_test
 
@@ -39,8 +40,13 @@ def specimen_case(case, rows=61):
     return Case.from_dict(raw)
 
 
+MIN_ROWS = 21  # fewer rows: the edge error (O(1/rows)) exceeds a few per cent
+
+
 def calibrate(case, rows=61):
     """Returns dict(E_target_Pa, E_measured_Pa, nu_target, nu_measured, law, ...)."""
+    if rows < MIN_ROWS:
+        raise CaseError(f"--rows {rows}: the calibration strip needs >= {MIN_ROWS} rows (its edge error grows as 1/rows)")
     spec = specimen_case(case, rows)
     model = build_model(spec)
     r = tension_test(model)

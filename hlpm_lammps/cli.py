@@ -18,7 +18,8 @@ def cmd_run(args):
     from .runner import run_case
 
     case = _case(args)
-    summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet, overwrite=args.overwrite)
+    summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet, overwrite=args.overwrite,
+                          allow_large=args.allow_large)
     if summary is not None:
         out = Path(args.out) if args.out else Path("runs") / case.name
         print(f"run directory: {out}", file=sys.stderr)
@@ -42,7 +43,7 @@ def _warn_health(summary):
 def cmd_deck(args):
     from .runner import write_deck
 
-    model = write_deck(_case(args), args.out, overwrite=args.overwrite)
+    model = write_deck(_case(args), args.out, overwrite=args.overwrite, allow_large=args.allow_large)
     print(
         f"wrote {args.out}/data.lmp and {args.out}/in.lmp ({model.n_particles} particles, {model.n_bonds} bonds, "
         f"{model.n_steps} steps of {model.dt:.4g} s); run with: cd {args.out} && lmp -in in.lmp",
@@ -146,12 +147,15 @@ def parser():
     r.add_argument("--out", help="run directory (default runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--overwrite", action="store_true", help="replace a run already in --out (its outputs are removed first)")
+    r.add_argument("--allow-large", action="store_true",
+                   help="run past the step ceiling and the memory and disk estimates (docs/design.md#cost-estimate)")
     r.set_defaults(func=cmd_run)
 
     d = sub.add_parser("deck", help="write data.lmp + in.lmp that `lmp -in in.lmp` runs unchanged")
     with_case(d)
     d.add_argument("--out", required=True)
     d.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
+    d.add_argument("--allow-large", action="store_true", help="write a deck past the step ceiling and the size estimates")
     d.set_defaults(func=cmd_deck)
 
     v = sub.add_parser("verify", help="run both engines and compare; exit 1 on disagreement")

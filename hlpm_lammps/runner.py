@@ -1,28 +1,44 @@
 """Run a case on an engine into a run directory, then analyse it (the ``hlpm run`` pipeline)."""
 
+import sys
 from pathlib import Path
 
-from . import _mpi
+from . import _mpi, budget, sanity
 from .analysis.run import analyse
 from .errors import CaseError
 from .engines import get_engine
 from .model import build_model
-from .rundir import atomic_write_json, prepare
+from .rundir import atomic_write_json, prepare, usable_outdir
 
 
 def default_outdir(case):
     return Path("runs") / case.name
 
 
-def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False, **options):
+def checked_model(case, outdir, allow_large=False, progress=True):
+    """The case's model, after its cost estimate passed (budget.py; printed to stderr on rank 0
+    when progress), checked for physical sense (sanity.py) and again with its exact counts."""
+    rank = _mpi.env_rank()
+    usable_outdir(outdir)
+    budget.check(budget.estimate(case), outdir, allow_large)
+    model = build_model(case)
+    sanity.check(model)
+    est = budget.estimate(case, model.n_particles + len(model.rigid), model.n_steps, model.dt)
+    budget.check(est, outdir, allow_large)
+    if progress and rank == 0:
+        print(f"hlpm: {case.name}: {est.line()}", file=sys.stderr)
+    return model
+
+
+def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False, allow_large=False, **options):
     """Build, run and analyse ``case``; returns (summary dict or None on ranks > 0, Result).
-    overwrite: replace a run already in outdir (else CaseError); options: the engine's own
-    (LAMMPS: chunks, timing, perturb)."""
+    overwrite: replace a run already in outdir (else CaseError); allow_large: past budget.py's
+    limits; options: the engine's own (LAMMPS: chunks, timing, perturb)."""
     outdir = Path(outdir) if outdir is not None else default_outdir(case)
     rank, size = _mpi.env_rank(), _mpi.env_size()
     if engine == "reference" and size > 1:
         raise CaseError("--engine reference runs serially; launch it without mpiexec")
-    model = build_model(case)
+    model = checked_model(case, outdir, allow_large, progress)
     eng = get_engine(engine)
     eng.check(model)
     if rank == 0:
@@ -46,13 +62,13 @@ def _finish(engine, outdir, result):
     return analyse(outdir)
 
 
-def write_deck(case, outdir, overwrite=False):
+def write_deck(case, outdir, overwrite=False, allow_large=False):
     """``hlpm deck``: data.lmp + in.lmp (+ case.toml, model.json) that ``lmp -in in.lmp`` runs."""
     from .engines.lammps import write_deck as _write
 
     from .io.lammps_data import write_data
 
-    model = build_model(case)
+    model = checked_model(case, outdir, allow_large)
     get_engine("lammps").check(model)
     outdir = Path(outdir)
     prepare(outdir, model, overwrite)

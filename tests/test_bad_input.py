@@ -108,3 +108,82 @@ def test_bad_flat_punch(overrides, message):
 def test_flat_punch_is_3d_only():
     with pytest.raises(CaseError, match=r"impactor\.shape = 'flat' is a 3D punch"):
         model("nylon66_indentation", "impactor.shape='flat'")
+
+
+# ---- the bad-input table (issue 11): every row exits 2 with one line naming the culprit, leaves
+# ---- no run behind, and takes no traceback; the CLI runs in-process (cli.main), fast
+
+NYLON, WAVE2D = str(case_path("nylon66_indentation")), str(case_path("wave_2d_dynamic"))
+
+
+def _setup_files(tmp):
+    (tmp / "binary.toml").write_bytes(bytes(range(256)) * 4)
+    (tmp / "a_file").write_text("not a folder\n")
+    (tmp / "empty").mkdir()
+    (tmp / "notarun").mkdir()
+    (tmp / "notarun" / "readme.txt").write_text("x\n")
+
+
+TABLE = [
+    # (name, argv with {tmp} for the test's folder, culprit regex)
+    ("negative E", ["run", WAVE2D, "--set", "material.E=-3e9"], r"material\.E = -3e\+09: must be > 0"),
+    ("nu out of range", ["run", WAVE2D, "--set", "material.nu=0.6"], r"material\.nu = 0\.6"),
+    ("unknown key", ["run", WAVE2D, "--set", "materal.E=1"], r"unknown key 'case\.materal'"),
+    ("unknown lattice", ["run", WAVE2D, "--set", "lattice.kind='hexagonal'"], r"lattice\.kind = 'hexagonal'"),
+    ("dt above the limit", ["run", WAVE2D, "--set", "protocol.dt=1e-6"], r"protocol\.dt = 1e-06 s is above"),
+    ("dt_safety >= 1", ["run", WAVE2D, "--set", "protocol.dt_safety=1.2"], r"protocol\.dt_safety = 1\.2"),
+    ("probe outside", ["run", WAVE2D, "--set", "outputs.probes.0.at_frac=[1.5, 0.5]"], r"at_frac"),
+    ("face typo", ["run", WAVE2D, "--set", "loads.0.where='lefft'"], r"did you mean 'left'"),
+    ("--set syntax", ["run", WAVE2D, "--set", "material.nu"], r"expected KEY=VALUE"),
+    ("impactor inside the beam", ["run", NYLON, "--set", "impactor.position=[0.0635, 0.005]"],
+     r"impactor starts 0\.0064 m into the specimen"),
+    ("support inside the beam", ["run", NYLON, "--set", "supports.0.center=[0.005, 0.001]"],
+     r"supports\.0 starts .* m into the specimen"),
+    ("body below r0", ["run", NYLON, "--set", "geometry.bodies.0.size=[0.0005, 0.0127]"],
+     r"geometry\.bodies\.0\.size\[0\] = 0\.0005 m spans 1 lattice spacings"),
+    ("traction on a fixed face", ["run", WAVE2D, "--set", "loads.1.where='left'"],
+     r"load 'push' \(traction\) acts along x on 15 particle\(s\) that load 'wall' holds"),
+    ("1e9-site body", ["run", NYLON, "--set", "geometry.bodies.0.size=[10.0, 3.0]"],
+     r"about [\d,]+ particles, needing about .* of memory, above"),
+    ("E = 1e20", ["run", NYLON, "--set", "material.E=1e20"], r"needs [\d,]+ steps .* above the ceiling of 10,000,000"),
+    ("duration 1e3 s", ["run", NYLON, "--set", "protocol.duration=1e3"], r"above the ceiling"),
+    ("duration 1e-30 s", ["run", NYLON, "--set", "protocol.duration=1e-30"], r"the run has no step"),
+    ("calibrate --rows 3", ["calibrate", WAVE2D, "--rows", "3"], r"--rows 3: the calibration strip needs >= 21 rows"),
+    ("binary case file", ["run", "{tmp}/binary.toml"], r"binary\.toml: not a text file"),
+    ("case is a folder", ["run", "{tmp}/empty"], r"empty is a folder; give a case file"),
+    ("missing case file", ["run", "{tmp}/nope.toml"], r"nope\.toml does not exist"),
+    ("--out is a file", ["run", WAVE2D, "--out", "{tmp}/a_file"], r"a_file: is a file, not a folder"),
+    ("--out under a file", ["run", WAVE2D, "--out", "{tmp}/a_file/run"], r"a_file is not writable"),
+    ("--out not a run", ["run", WAVE2D, "--out", "{tmp}/notarun"], r"not empty and holds no run"),
+    ("deck --out a file", ["deck", WAVE2D, "--out", "{tmp}/a_file"], r"a_file: is a file, not a folder"),
+    ("analyse a missing folder", ["analyse", "{tmp}/nowhere"], r"nowhere: no such run directory"),
+    ("analyse an empty folder", ["analyse", "{tmp}/empty"], r"empty: not a run directory \(no model\.json or case\.toml\)"),
+    ("analyse a file", ["analyse", "{tmp}/a_file"], r"a_file: is a file, not a run directory"),
+    ("report a missing folder", ["report", "{tmp}/nowhere"], r"nowhere: no such run directory"),
+    ("export a folder that is no run", ["export", "{tmp}/notarun", "--out", "{tmp}/x.xyz"], r"notarun: not a run directory"),
+]
+
+
+@pytest.mark.parametrize("name,argv,culprit", TABLE, ids=[row[0] for row in TABLE])
+def test_bad_input_table(name, argv, culprit, tmp_path, capsys):
+    import re
+    import time
+
+    from hlpm_lammps import cli
+
+    _setup_files(tmp_path)
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    out = tmp_path / "run"
+    if argv[0] == "run" and "--out" not in argv:
+        argv += ["--out", str(out)]
+    t0 = time.perf_counter()
+    code = cli.main(argv + (["--quiet"] if argv[0] == "run" else []))
+    assert time.perf_counter() - t0 < 10.0, "refused in seconds"
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and err[0].startswith("hlpm: error: ") and re.search(culprit, err[0]), err
+    assert not list(tmp_path.rglob("summary.json")) and not out.exists()
+
+
+def test_table_has_25_kinds():
+    assert len(TABLE) >= 25

@@ -1,0 +1,129 @@
+"""What a run will cost, estimated from the case before anything is built, and refused when it
+cannot fit (``--allow-large`` overrides the step ceiling and the memory and disk limits).
+
+Particles: each body's volume (area, length) over the lattice's cell (holes not subtracted, so an
+upper bound); steps: duration / dt with dt from the law's lattice frequency (rigid bodies stiffen
+it a little, so the count can come out a few per cent higher once built); memory:
+BYTES_PER_PARTICLE per particle (model, both engines' arrays, LAMMPS' lists: 0.7 kB measured for
+the model of a 3D plate, LAMMPS and the integrator about as much again, with margin); output:
+dump frames of every particle, series rows and, breaking on, the bond dump.
+"""
+
+import math
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import potentials
+from .errors import CaseError
+
+MAX_STEPS = 10_000_000  # a step count beyond this needs --allow-large
+BYTES_PER_PARTICLE = 3000
+DUMP_LINE_BYTES = 220  # id type x y z vx vy vz v_fd at %.17g
+BOND_LINE_BYTES = 14  # bonds.dump: two ids per intact bond
+SERIES_VALUE_BYTES = 25
+BONDS_PER_PARTICLE = {"chain": 1, "triangular": 3, "cubic_fd": 9}
+RATE = 4e6  # atom-steps per second, for the time estimate (this project's engines on one core)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    particles: int
+    steps: int
+    dt: float
+    memory_bytes: float
+    output_bytes: float
+
+    def line(self):
+        return (f"{self.particles:,} particles, {self.steps:,} steps of {self.dt:.3g} s, about "
+                f"{_size(self.memory_bytes)} of memory and {_size(self.output_bytes)} of output, "
+                f"~{_duration(self.particles * self.steps / RATE)} on one core")
+
+
+def _size(b):
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if b < 1000 or unit == "TB":
+            return f"{b:.3g} {unit}"
+        b /= 1000.0
+
+
+def _duration(s):
+    return f"{s:.2g} s" if s < 120 else (f"{s / 60:.2g} min" if s < 7200 else f"{s / 3600:.3g} h")
+
+
+def _cells(case):
+    """Upper bound of the specimen's particles: each body's extent over the lattice cell."""
+    spec, total = case.lattice, 0.0
+    for body in case.bodies:
+        lx, ly, lz = body.size
+        r0 = spec.r0
+        if spec.kind == "chain":
+            total += lx / r0 + 1
+        elif spec.kind == "triangular":
+            total += (lx / r0 + 1) * (ly / (math.sqrt(3) / 2 * r0) + 1)
+        else:
+            total += (lx / r0 + 1) * (ly / r0 + 1) * (lz / r0 + 1)
+    return int(math.ceil(total))
+
+
+def estimate(case, particles=None, steps=None, dt=None):
+    """The :class:`Estimate` of a case (particles, steps, dt: the built model's, when known)."""
+    from .laws import make_law
+
+    if dt is None or steps is None:
+        material = case.material.material()
+        eps = material.failure_strain if case.interaction.breaking else None
+        law = make_law(material, case.lattice, case.interaction, eps)
+        mass = potentials.particle_mass(material, case.lattice)
+        omega = potentials.lattice_omega_max(case.lattice.kind, max(law.ks), mass)
+        proto = case.protocol
+        dt = proto.dt if proto.dt is not None else proto.dt_safety * potentials.stable_dt(omega)
+        steps = proto.n_steps if proto.n_steps is not None else int(math.ceil(proto.duration / dt - 1e-9))
+    n = _cells(case) if particles is None else particles
+    out = case.outputs
+    frames = steps // out.dump_every + 2
+    per_frame = n * DUMP_LINE_BYTES + (n * BONDS_PER_PARTICLE[case.lattice.kind] * BOND_LINE_BYTES
+                                       if case.interaction.breaking else 0)
+    series = (steps // out.series_every + 1) * 40 * SERIES_VALUE_BYTES
+    return Estimate(n, steps, dt, n * BYTES_PER_PARTICLE, frames * per_frame + series)
+
+
+def _available_memory():
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+
+
+def _free_disk(outdir):
+    probe = Path(outdir).resolve()
+    while not probe.exists():
+        probe = probe.parent
+    return shutil.disk_usage(probe).free
+
+
+def check(est, outdir, allow_large=False):
+    """CaseError for a run that cannot be done: no step at all always; more steps than MAX_STEPS,
+    more memory than is available or more output than the disk holds, unless allow_large."""
+    if est.steps < 1:
+        raise CaseError(f"protocol: the run has no step (duration shorter than one time step of {est.dt:.3g} s); "
+                        "lengthen protocol.duration or set protocol.n_steps")
+    if allow_large:
+        return
+    hint = "; pass --allow-large if you mean it"
+    if est.steps > MAX_STEPS:
+        raise CaseError(f"the run needs {est.steps:,} steps of {est.dt:.3g} s, above the ceiling of {MAX_STEPS:,}"
+                        f" (shorten protocol.duration, coarsen lattice.r0, or lower the stiffness){hint}")
+    mem = _available_memory()
+    if est.memory_bytes > mem:
+        raise CaseError(f"the case has about {est.particles:,} particles, needing about {_size(est.memory_bytes)} "
+                        f"of memory, above the {_size(mem)} available (coarsen lattice.r0 or shrink the bodies){hint}")
+    disk = _free_disk(outdir)
+    if est.output_bytes > disk:
+        raise CaseError(f"the run would write about {_size(est.output_bytes)} of output, above the {_size(disk)} free "
+                        f"where --out is (raise outputs.dump_every){hint}")
