@@ -48,7 +48,7 @@ def chunks(log_text):
 
 def measure(case, out):
     model = build_model(case)
-    get_engine("lammps").run(model, out, progress=False, timing=True)
+    get_engine("lammps").run(model, out, progress=False, timing=True, chunks=20)
     runs = chunks((out / "log.lammps").read_text())
     series = read_series(out / "series.dat")
     ends = np.cumsum([steps for _, steps, _, _ in runs])

@@ -79,3 +79,14 @@ def barrier():
 
     if MPI.Is_initialized() and not MPI.Is_finalized():
         MPI.COMM_WORLD.Barrier()
+
+
+def bcast(value):
+    """Rank 0's value on every rank (the value itself when serial): decisions that every rank's
+    LAMMPS commands must share, e.g. the driver's next chunk length."""
+    if env_size() <= 1:
+        return value
+    preload_libmpi()
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD.bcast(value, root=0)

@@ -14,12 +14,30 @@ def _case(args):
     return load_case(args.case, args.set or [])
 
 
+def _interrupted(exc, outdir):
+    """One line for a run stopped by a signal; its partial outputs analysed (complete: false)."""
+    from .analysis.run import analyse
+
+    try:
+        analyse(outdir)
+        where = f"partial outputs analysed in {outdir} (complete: false)"
+    except Exception:  # noqa: BLE001 - a run stopped before its first outputs: nothing to analyse
+        where = f"no outputs to analyse in {outdir}"
+    print(f"hlpm: {exc}; {where}", file=sys.stderr)
+    return exc.exit_code
+
+
 def cmd_run(args):
-    from .runner import run_case
+    from .interrupts import Interrupted, install
+    from .runner import default_outdir, run_case
 
     case = _case(args)
-    summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet, overwrite=args.overwrite,
-                          allow_large=args.allow_large)
+    install()
+    try:
+        summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet,
+                              overwrite=args.overwrite, allow_large=args.allow_large)
+    except Interrupted as exc:
+        return _interrupted(exc, Path(args.out) if args.out else default_outdir(case)) if _mpi.env_rank() == 0 else exc.exit_code
     if summary is not None:
         out = Path(args.out) if args.out else Path("runs") / case.name
         print(f"run directory: {out}", file=sys.stderr)

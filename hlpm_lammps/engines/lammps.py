@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Result
-from .. import _mpi
+from .. import _mpi, interrupts
 from ..io.columns import counts_released, series_length_powers
 from ..native import copy_plugin
 from ..io.deck import BREAK_LOG, check_runnable, render, split_run
@@ -59,15 +59,29 @@ def write_deck(model, outdir):
     return text
 
 
-def _targets(model, n_total, chunks):
-    """The steps at which the driver stops: after every check step when it has checks to run
-    (compression, angle limits), else n_total in ``chunks`` pieces for the progress bar."""
-    if model.driver_checks:
-        targets = np.arange(model.break_every, n_total + 1, model.break_every)
-        if targets.size == 0 or targets[-1] != n_total:
-            targets = np.append(targets, n_total)
-        return targets
-    return np.unique(np.linspace(0, n_total, min(chunks, n_total) + 1).round().astype(int))[1:]
+CHUNK_S = 1.0  # wall seconds a chunk of the run aims at (progress bar, interrupts)
+FIRST_CHUNK = 20  # steps of the first chunk, which measures the rate
+
+
+def _targets(model, n_total, chunks, start=0):
+    """The steps at which the driver stops, as a generator (send nothing; it times each chunk):
+    ``chunks`` equal pieces when given (benchmarks), else chunks of about CHUNK_S of wall time,
+    their length decided on rank 0 and broadcast (every rank must run the same commands); with
+    driver checks (compression, angle limits) also after every check step."""
+    if chunks:
+        yield from (int(t) for t in np.unique(np.linspace(start, n_total, min(chunks, n_total - start) + 1).round())[1:])
+        return
+    done, steps = start, min(FIRST_CHUNK, n_total - start)
+    while done < n_total:
+        target = min(n_total, done + steps)
+        if model.driver_checks:
+            target = min(target, (done // model.break_every + 1) * model.break_every)
+        t0 = time.perf_counter()
+        yield int(target)
+        took = time.perf_counter() - t0
+        grow = (target - done) * CHUNK_S / max(took, 1e-6)
+        steps = _mpi.bcast(max(1, int(min(grow, 10 * (target - done)))))
+        done = target
 
 
 class _DriverChecks:
@@ -111,9 +125,10 @@ def _final_state(lmp, model):
     return x, v, bonds, angles
 
 
-def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=False, perturb=0.0):
+def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=False, perturb=0.0):
     """Run the model's deck in outdir; returns the final state.
 
+    chunks: run in this many equal chunks (default: chunks of about CHUNK_S of wall time).
     write_inputs: write data.lmp and in.lmp first (False: they are there already, e.g. from
     ``hlpm deck``; benchmarks time the run alone).  timing: log.lammps gets LAMMPS' timing
     breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py).
@@ -140,7 +155,8 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
                 axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
                 lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
             checks = _DriverChecks(lmp, model) if model.driver_checks else None
-            bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0)
+            bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0,
+                       mininterval=0.5)
             t0 = time.perf_counter()
             pre = "yes"
             for target in _targets(model, n_total, chunks):
@@ -149,8 +165,12 @@ def run(model, outdir, *, progress=True, chunks=20, write_inputs=True, timing=Fa
                 # the checks follow every check step but the last (whose outputs are final)
                 if checks and target % model.break_every == 0 and target != n_total and checks(int(target)):
                     pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
-                if target - bar.n >= max(1, n_total // 100) or target == n_total:
-                    bar.update(int(target) - bar.n)
+                bar.update(int(target) - bar.n)
+                stop = _mpi.bcast(interrupts.requested())
+                if stop and target < n_total:
+                    bar.close()
+                    lmp.command("log none")
+                    raise interrupts.Interrupted(stop, int(target), n_total)
             wall = time.perf_counter() - t0
             bar.close()
             lmp.commands_string(after)  # the deck's lines after its run: the last step's frames

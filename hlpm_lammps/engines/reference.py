@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
 from .base import Result
 from ..forces import ForceField
 from ..io.lammps_data import write_data
@@ -139,7 +140,8 @@ def run(model, outdir, *, progress=True):
     add_power()
     series.record(st)
     dump.write_frame(0, st.x, st.v, field.bonds.pairs)
-    bar = tqdm(total=model.n_steps, desc=f"reference {model.name}", unit="step", disable=not progress, mininterval=1.0)
+    bar = tqdm(total=model.n_steps, desc=f"reference {model.name}", unit="step", disable=not progress, mininterval=0.5)
+    shown = time.perf_counter()
     for step in range(1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
         st.step = step
         st.v += dtfm * st.f
@@ -158,8 +160,18 @@ def run(model, outdir, *, progress=True):
         if model.driver_checks and step % model.break_every == 0 and step != model.n_steps:
             if _driver_checks(model, field, st, log):
                 force_pass()  # as LAMMPS' set-up of the next run recomputes them
-        if step % 1000 == 0:
-            bar.update(1000)
+        if step & 63 == 0:
+            now = time.perf_counter()
+            if now - shown > 0.5:  # the bar every ~0.5 s of wall time, whatever the model's size
+                bar.update(step - bar.n)
+                shown = now
+        stop = interrupts.requested()
+        if stop and step < model.n_steps:
+            bar.close()
+            dump.close()
+            series.write(outdir / "series.dat")
+            log.write(outdir / "broken_bonds.dat")
+            raise interrupts.Interrupted(stop, step, model.n_steps)
     wall = time.perf_counter() - t0
     bar.update(model.n_steps - bar.n)
     bar.close()
