@@ -64,7 +64,7 @@ def cmd_deck(args):
     model = write_deck(_case(args), args.out, overwrite=args.overwrite, allow_large=args.allow_large)
     print(
         f"wrote {args.out}/data.lmp and {args.out}/in.lmp ({model.n_particles} particles, {model.n_bonds} bonds, "
-        f"{model.n_steps} steps of {model.dt:.4g} s); run with: cd {args.out} && lmp -in in.lmp",
+        f"{model.n_steps} steps of {model.dt:.4g} s); run with: cd {args.out} && {_mpi.bin_dir() / 'lmp'} -in in.lmp",
         file=sys.stderr,
     )
     return 0

@@ -10,7 +10,7 @@ from string import Template
 
 import numpy as np
 
-from .. import __version__
+from .. import __version__, _mpi
 from ..errors import CaseError
 from ..native import PLUGIN_FILE, SOURCE
 
@@ -240,6 +240,7 @@ def render(model):
     subs = dict(
         version=__version__,
         case_name=model.name,
+        bin=_mpi.bin_dir(),
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
         bond_coeffs="\n".join(model.law.bond_lines(u) + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
