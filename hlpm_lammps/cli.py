@@ -1,4 +1,4 @@
-"""Command line: ``hlpm run | deck | verify | calibrate | report | analyse | export | info`` (see docs/design.md#command-line)."""
+"""Command line: ``hlpm run | resume | deck | verify | calibrate | report | analyse | export | info`` (see docs/design.md#command-line)."""
 
 import argparse
 import json
@@ -33,14 +33,31 @@ def cmd_run(args):
 
     case = _case(args)
     install()
+    options = {"checkpoint_every": args.checkpoint_every} if args.checkpoint_every else {}
     try:
         summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet,
-                              overwrite=args.overwrite, allow_large=args.allow_large)
+                              overwrite=args.overwrite, allow_large=args.allow_large, **options)
     except Interrupted as exc:
         return _interrupted(exc, Path(args.out) if args.out else default_outdir(case)) if _mpi.env_rank() == 0 else exc.exit_code
     if summary is not None:
         out = Path(args.out) if args.out else Path("runs") / case.name
         print(f"run directory: {out}", file=sys.stderr)
+        _warn_health(summary)
+        print(json.dumps(summary))
+    return 0
+
+
+def cmd_resume(args):
+    from .interrupts import Interrupted, install
+    from .runner import resume_case
+
+    install()
+    try:
+        summary, _ = resume_case(args.dir, progress=not args.quiet)
+    except Interrupted as exc:
+        return _interrupted(exc, Path(args.dir)) if _mpi.env_rank() == 0 else exc.exit_code
+    if summary is not None:
+        print(f"run directory: {args.dir}", file=sys.stderr)
         _warn_health(summary)
         print(json.dumps(summary))
     return 0
@@ -165,9 +182,16 @@ def parser():
     r.add_argument("--out", help="run directory (default runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--overwrite", action="store_true", help="replace a run already in --out (its outputs are removed first)")
+    r.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS",
+                   help="also write a checkpoint every STEPS steps (one is always written when a signal stops the run)")
     r.add_argument("--allow-large", action="store_true",
                    help="run past the step ceiling and the memory and disk estimates (docs/design.md#cost-estimate)")
     r.set_defaults(func=cmd_run)
+
+    rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint (same engine, same result)")
+    rs.add_argument("dir", help="run directory holding checkpoint.json")
+    rs.add_argument("--quiet", action="store_true", help="no progress bar")
+    rs.set_defaults(func=cmd_resume)
 
     d = sub.add_parser("deck", help="write data.lmp + in.lmp that `lmp -in in.lmp` runs unchanged")
     with_case(d)

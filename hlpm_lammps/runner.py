@@ -54,6 +54,30 @@ def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False,
     return summary, result
 
 
+def resume_case(outdir, progress=True):
+    """``hlpm resume``: continue the run in outdir from its checkpoint on the engine that wrote
+    it, then analyse it; returns (summary or None on ranks > 0, Result)."""
+    import tomllib
+
+    from .case import Case
+    from .checkpoints import read
+    from .rundir import require_rundir
+
+    outdir = require_rundir(outdir)
+    _, saved = read(outdir)
+    case = Case.from_dict(tomllib.loads((outdir / "case.toml").read_text()))
+    model = build_model(case)
+    result = get_engine(saved["engine"]).run(model, outdir, progress=progress, resume=True)
+    if result.rank != 0:
+        _mpi.barrier()
+        return None, result
+    try:
+        summary = _finish(saved["engine"], outdir, result)
+    finally:
+        _mpi.barrier()
+    return summary, result
+
+
 def _finish(engine, outdir, result):
     atomic_write_json(
         outdir / "engine.json",

@@ -161,6 +161,8 @@ TABLE = [
     ("analyse a file", ["analyse", "{tmp}/a_file"], r"a_file: is a file, not a run directory"),
     ("report a missing folder", ["report", "{tmp}/nowhere"], r"nowhere: no such run directory"),
     ("export a folder that is no run", ["export", "{tmp}/notarun", "--out", "{tmp}/x.xyz"], r"notarun: not a run directory"),
+    ("resume a missing folder", ["resume", "{tmp}/nowhere"], r"nowhere: no such run directory"),
+    ("resume a folder that is no run", ["resume", "{tmp}/notarun"], r"notarun: not a run directory"),
 ]
 
 

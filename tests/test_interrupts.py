@@ -31,3 +31,50 @@ def test_signal_stops_a_run_cleanly(engine, sig, tmp_path):
     assert "Traceback" not in err
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and 0 < s["last_step"] < 400000
+
+
+def _stop_at_call(monkeypatch, n):
+    """interrupts.requested answers SIGINT at its n-th call (the engines ask once per chunk or step)."""
+    from hlpm_lammps import interrupts
+
+    calls = {"n": 0}
+
+    def fake():
+        calls["n"] += 1
+        return signal.SIGINT if calls["n"] == n else None
+
+    monkeypatch.setattr(interrupts, "requested", fake)
+
+
+@pytest.mark.parametrize("engine", ["reference", "lammps"])
+def test_resume_ends_as_an_uninterrupted_run(engine, monkeypatch, tmp_path):
+    """A breaking run with angles and contact (the small alpha-beta plate), stopped part-way,
+    then `hlpm resume`: the same breaks at the same steps and the same n_steps as the run that
+    was not stopped; the reference engine's outputs bit for bit, LAMMPS' fields to round-off
+    (its restart rebuilds the neighbour lists, so sums run in another order)."""
+    import numpy as np
+
+    from hlpm_lammps.interrupts import Interrupted
+    from hlpm_lammps.io.dump import iter_dump
+    from hlpm_lammps.runner import resume_case, run_case
+
+    from conftest import small_fracture
+
+    c = small_fracture("protocol.n_steps=800", "outputs.dump_every=50")
+    full, _ = run_case(c, engine, tmp_path / "full", progress=False)
+    _stop_at_call(monkeypatch, 200 if engine == "reference" else 3)
+    with pytest.raises(Interrupted) as stopped:
+        run_case(c, engine, tmp_path / "cut", progress=False, chunks=8) if engine == "lammps" else \
+            run_case(c, engine, tmp_path / "cut", progress=False)
+    assert 0 < stopped.value.step < 800
+    monkeypatch.undo()
+    again, _ = resume_case(tmp_path / "cut", progress=False)
+    assert again["complete"] and again["n_steps"] == full["n_steps"] and again["bonds_broken"] == full["bonds_broken"] > 0
+    logs = [(tmp_path / d / "broken_bonds.dat").read_text() for d in ("full", "cut")]
+    assert logs[0] == logs[1]
+    frames = [list(iter_dump(tmp_path / d / "dump.lammpstrj")) for d in ("full", "cut")]
+    assert [f[0] for f in frames[0]] == [f[0] for f in frames[1]]
+    x = [np.column_stack([f[-1][2][k] for k in "xyz"]) for f in frames]
+    scale = np.abs(x[0] - np.column_stack([frames[0][0][2][k] for k in "xyz"])).max()
+    assert np.abs(x[0] - x[1]).max() <= (0.0 if engine == "reference" else 1e-10 * scale)
+    assert again["energy"]["relative_drift"] == pytest.approx(full["energy"]["relative_drift"], abs=1e-9)

@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from .base import Result
-from .. import _mpi, interrupts
-from ..io.columns import counts_released, series_length_powers
+from ..errors import CaseError
+from .. import _mpi, checkpoints, interrupts
+from ..io.columns import series_length_powers
 from ..native import copy_plugin
-from ..io.deck import BREAK_LOG, check_runnable, render, split_run
+from ..io.deck import BREAK_LOG, CHECKPOINT, RESUMED_SERIES, check_runnable, render, resume_deck, split_run
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -48,13 +49,12 @@ def new_lammps(log=None, screen=False):
 
 
 def write_deck(model, outdir):
-    """in.lmp (and bonds.table for tabulated laws, hlpm_break.so for breaking runs) into outdir;
-    returns the deck text."""
+    """in.lmp, hlpm_break.so (the plugin the deck loads) and, for tabulated laws, bonds.table into
+    outdir; returns the deck text."""
     text = render(model)
     if model.law.tabulated:
         model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
-    if counts_released(model):
-        copy_plugin(outdir)
+    copy_plugin(outdir)
     (Path(outdir) / "in.lmp").write_text(text)
     return text
 
@@ -92,6 +92,12 @@ class _DriverChecks:
         self.lmp, self.model = lmp, model
         self.n_crushed, self.energy = 0, 0.0
 
+    def restore(self, n_crushed, energy):
+        """The counts of a resumed run, as its checkpoint left them."""
+        self.n_crushed, self.energy = n_crushed, energy
+        self.lmp.command(f"variable ncomp equal {n_crushed}")
+        self.lmp.command(f"variable edriver equal {deck_number(energy, 'energy', self.model.units)}")
+
     def __call__(self, step):
         """Run both checks after ``step``; whether the topology changed (the next run must set
         up again).  Crushed bonds are appended to broken_bonds.dat, as the fix logs its breaks."""
@@ -111,6 +117,15 @@ class _DriverChecks:
         return True
 
 
+def _checkpoint(lmp, outdir, step, checks, wall, rank):
+    """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it."""
+    lmp.command(f"write_restart {CHECKPOINT}.new")
+    if rank == 0:
+        os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
+        checkpoints.write(outdir, "lammps", step, wall, n_crushed=checks.n_crushed if checks else 0,
+                          driver_energy_J=checks.energy if checks else 0.0)
+
+
 def _final_state(lmp, model):
     """(x m, v m/s, intact bonds, angles) of every particle, sorted by id, gathered on every rank."""
     n = lmp.get_natoms()
@@ -125,7 +140,8 @@ def _final_state(lmp, model):
     return x, v, bonds, angles
 
 
-def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=False, perturb=0.0):
+def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=False, perturb=0.0,
+        checkpoint_every=0, resume=False):
     """Run the model's deck in outdir; returns the final state.
 
     chunks: run in this many equal chunks (default: chunks of about CHUNK_S of wall time).
@@ -133,33 +149,47 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
     ``hlpm deck``; benchmarks time the run alone).  timing: log.lammps gets LAMMPS' timing
     breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py).
     perturb: move every particle at random by up to this many r0 per axis before the run (the
-    round-off twin of ``hlpm verify``)."""
+    round-off twin of ``hlpm verify``).  checkpoint_every: write a checkpoint (checkpoint.restart
+    and checkpoint.json) at the first chunk end past every multiple of this many steps (0:
+    only when interrupted).  resume: continue from outdir's checkpoint (checkpoints.py)."""
     outdir = Path(outdir).resolve()
+    start, saved = (0, {}) if not resume else checkpoints.read(outdir, "lammps")
     lmp = new_lammps()
     rank = lmp.extract_setting("world_rank")
     nprocs = lmp.extract_setting("world_size")
     try:
-        if rank == 0 and write_inputs:
+        if rank == 0 and write_inputs and not resume:
             outdir.mkdir(parents=True, exist_ok=True)
             write_data(model, outdir / "data.lmp", model.units)
             text = write_deck(model, outdir)
         else:
             text = render(model)
+        if resume:
+            text = resume_deck(text, start)
+            if rank == 0:
+                if model.deck_length != 1.0:
+                    raise CaseError("hlpm resume: a deck in rescaled lengths (bond_style quartic) cannot resume yet")
+                checkpoints.truncate(outdir, start)
+                copy_plugin(outdir)
+                (outdir / "in.resume.lmp").write_text(text)
         setup, run_cmd, after = split_run(text)
         n_total = int(run_cmd.split()[1])
         with _cwd(outdir):
-            lmp.command("log log.lammps")
+            lmp.command("log log.lammps" + (" append" if resume else ""))
             lmp.commands_string(setup)
             if perturb:
                 d = deck_number(perturb * model.r0, "length", model.units)
                 axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
                 lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
             checks = _DriverChecks(lmp, model) if model.driver_checks else None
-            bar = tqdm(total=n_total, desc=f"lammps {model.name}", unit="step", disable=not progress or rank != 0,
-                       mininterval=0.5)
-            t0 = time.perf_counter()
+            if checks and resume:
+                checks.restore(saved["n_crushed"], saved["driver_energy_J"])
+            bar = tqdm(total=n_total, initial=start, desc=f"lammps {model.name}", unit="step",
+                       disable=not progress or rank != 0, mininterval=0.5)
+            t0 = time.perf_counter() - saved.get("wall_s", 0.0)
             pre = "yes"
-            for target in _targets(model, n_total, chunks):
+            last_checkpoint = start
+            for target in _targets(model, n_total, chunks, start):
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
                 pre = "no"
                 # the checks follow every check step but the last (whose outputs are final)
@@ -167,10 +197,14 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
                     pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 bar.update(int(target) - bar.n)
                 stop = _mpi.bcast(interrupts.requested())
+                due = checkpoint_every and target // checkpoint_every > last_checkpoint // checkpoint_every
+                if (stop or due) and target < n_total:
+                    _checkpoint(lmp, outdir, int(target), checks, time.perf_counter() - t0, rank)
+                    last_checkpoint = target
                 if stop and target < n_total:
                     bar.close()
                     lmp.command("log none")
-                    raise interrupts.Interrupted(stop, int(target), n_total)
+                    raise interrupts.Interrupted(stop, int(target), n_total, outdir / CHECKPOINT)
             wall = time.perf_counter() - t0
             bar.close()
             lmp.commands_string(after)  # the deck's lines after its run: the last step's frames
@@ -180,6 +214,8 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
     finally:
         lmp.close()
     if rank == 0:
+        if resume:
+            checkpoints.merge_series(outdir / "series.dat", outdir / RESUMED_SERIES, start)
         outputs_to_si(outdir, model.deck_length, series_length_powers(model))
     q = model.n_particles
     imp = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()} if model.impactor is not None else {}

@@ -13,12 +13,13 @@ particles picked it, so a particle loses at most one bond of each type per check
 depends on no bond order, so serial and MPI runs of LAMMPS pick as this engine does.
 """
 
+import pickle
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .. import interrupts
+from .. import checkpoints, interrupts
 from .base import Result
 from ..forces import ForceField
 from ..io.lammps_data import write_data
@@ -111,19 +112,40 @@ def _driver_checks(model, field, st, log):
     return changed > 0
 
 
-def run(model, outdir, *, progress=True):
-    """Integrate the model; writes data.lmp, series.dat, dump.lammpstrj, broken_bonds.dat into outdir."""
+STATE_FILE = "checkpoint.pkl"  # the integrator's whole state at a checkpoint (pickle: this engine's own objects)
+
+
+def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
+    """Integrate the model; writes data.lmp, series.dat, dump.lammpstrj, broken_bonds.dat into outdir.
+
+    checkpoint_every: also write a checkpoint every this many steps (one is written whenever a
+    signal stops the run); resume: continue from outdir's checkpoint (checkpoints.py)."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    write_data(model, outdir / "data.lmp")  # topology for MDAnalysis / OVITO
     dt = model.dt
     mass = _masses(model)
     fext, fixed, v = _load_arrays(model)
-    field = ForceField(model)
-    st = _State(field, model.all_positions, v)
     series, log = SeriesReporter(model, mass), BrokenBondLog()
-    dump = DumpReporter(model, outdir / "dump.lammpstrj", len(st.x))
+    start, wall0 = 0, 0.0
+    if resume:
+        start, saved = checkpoints.read(outdir, "reference")
+        with open(outdir / STATE_FILE, "rb") as fh:
+            st, series.rows, log.parts = pickle.load(fh)
+        field, wall0 = st.field, saved["wall_s"]
+        checkpoints.truncate(outdir, start)
+    else:
+        write_data(model, outdir / "data.lmp")  # topology for MDAnalysis / OVITO
+        field = ForceField(model)
+        st = _State(field, model.all_positions, v)
+    dump = DumpReporter(model, outdir / "dump.lammpstrj", len(st.x), append=resume)
     dtfm = (0.5 * dt / mass)[:, None]
+
+    def save(step):
+        tmp = outdir / (STATE_FILE + ".tmp")
+        with open(tmp, "wb") as fh:
+            pickle.dump((st, series.rows, log.parts), fh, protocol=pickle.HIGHEST_PROTOCOL)
+        tmp.replace(outdir / STATE_FILE)
+        checkpoints.write(outdir, "reference", step, wall0 + time.perf_counter() - t0)
 
     def force_pass():
         st.f, st.pe, st.load_sums = _forces(model, field, fext, fixed, st.x, st.v)
@@ -136,13 +158,15 @@ def run(model, outdir, *, progress=True):
                 st.power[i] = (p0, total + p, p)
 
     t0 = time.perf_counter()
-    force_pass()
-    add_power()
-    series.record(st)
-    dump.write_frame(0, st.x, st.v, field.bonds.pairs)
-    bar = tqdm(total=model.n_steps, desc=f"reference {model.name}", unit="step", disable=not progress, mininterval=0.5)
+    if not resume:
+        force_pass()
+        add_power()
+        series.record(st)
+        dump.write_frame(0, st.x, st.v, field.bonds.pairs)
+    bar = tqdm(total=model.n_steps, initial=start, desc=f"reference {model.name}", unit="step", disable=not progress,
+               mininterval=0.5)
     shown = time.perf_counter()
-    for step in range(1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
+    for step in range(start + 1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
         st.step = step
         st.v += dtfm * st.f
         st.x += dt * st.v
@@ -166,13 +190,16 @@ def run(model, outdir, *, progress=True):
                 bar.update(step - bar.n)
                 shown = now
         stop = interrupts.requested()
+        if (stop or (checkpoint_every and step % checkpoint_every == 0)) and step < model.n_steps:
+            dump.fh.flush()
+            save(step)
         if stop and step < model.n_steps:
             bar.close()
             dump.close()
             series.write(outdir / "series.dat")
             log.write(outdir / "broken_bonds.dat")
-            raise interrupts.Interrupted(stop, step, model.n_steps)
-    wall = time.perf_counter() - t0
+            raise interrupts.Interrupted(stop, step, model.n_steps, outdir / STATE_FILE)
+    wall = wall0 + time.perf_counter() - t0
     bar.update(model.n_steps - bar.n)
     bar.close()
     dump.close()
@@ -192,8 +219,8 @@ class ReferenceEngine:
     def check(self, model):
         """The reference engine runs every model (quartic unbroken included)."""
 
-    def run(self, model, outdir, *, progress=True):
-        return run(model, outdir, progress=progress)
+    def run(self, model, outdir, *, progress=True, **options):
+        return run(model, outdir, progress=progress, **options)
 
     def initial_forces(self, model, workdir=None):
         return initial_forces(model, workdir)

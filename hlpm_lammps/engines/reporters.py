@@ -51,13 +51,13 @@ class SeriesReporter:
 class DumpReporter:
     """dump.lammpstrj frames (``id type x y z vx vy vz v_fd``), box shrink-wrapped as LAMMPS' is."""
 
-    def __init__(self, model, path, n_all):
+    def __init__(self, model, path, n_all, append=False):
         self.model, self.n = model, n_all
         self.nb0 = np.append(model.nbond0(), np.zeros(n_all - model.n_particles, np.int64))
         self.types = np.ones(n_all)
         self.types[model.n_particles:] = 2 + np.arange(n_all - model.n_particles)
         self.bounds = "ss ss pp" if model.dimension == 2 else "ss ss ss"
-        self.fh = open(path, "w")
+        self.fh = open(path, "a" if append else "w")
 
     def write_frame(self, step, x, v, pairs):
         nb = np.bincount(pairs.ravel(), minlength=self.n)

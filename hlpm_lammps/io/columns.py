@@ -64,16 +64,15 @@ def load_columns(model):
 def work_commands(i, velocity, units):
     """The deck lines of v_work<i>, the work of prescribed-velocity load i: its power
     P = -F_int.v (F_int the internal force on the group, fix setforce's sum) at every step, summed
-    by the trapezoid rule, dt (sum_0^n P_k - (P_0 + P_n) / 2).  fix ave/time's running average
-    of P over the steps 0..n (every step sampled) times n + 1 gives the sum; P_0 is taken when the
-    deck defines it, after its run 0 (the engines' series rows come every series_every steps
-    only, too coarse for a breaking plate's ringing: docs/physics.md#energy-balance)."""
+    by the trapezoid rule, dt (sum_0^n P_k - (P_0 + P_n) / 2).  fix hlpm/sum (the plugin's; it
+    carries over a restart) keeps the sum and P_0 (the engines' series rows come every
+    series_every steps only, too coarse for a breaking plate's ringing:
+    docs/physics.md#energy-balance)."""
     v = [deck_number(c, "velocity", units) for c in velocity]
     power = "-(" + "+".join(f"f_load{i}[{a + 1}]*({v[a]})" for a in range(3)) + ")"
     return [_variable(f"pow{i}", power),
-            f"fix             pavg{i} all ave/time 1 1 1 v_pow{i} ave running",
-            _variable(f"powstart{i}", f"$(v_pow{i}:%.17g)"),
-            _variable(f"work{i}", f"dt*(f_pavg{i}*(step+1)-0.5*(v_powstart{i}+v_pow{i}))")]
+            f"fix             wsum{i} all hlpm/sum v_pow{i}",
+            _variable(f"work{i}", f"dt*(f_wsum{i}[1]-0.5*(f_wsum{i}[2]+v_pow{i}))")]
 
 
 def impactor_columns(model):

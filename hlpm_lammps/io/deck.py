@@ -187,9 +187,8 @@ def _break_commands(model):
     breaks = []
     if not model.breaking:
         return ["variable        nobreak equal 0"]
-    breaks.append(f"# fix hlpm/break (its source: hlpm_lammps/native/{SOURCE}): fix bond/break's check plus an exact")
-    breaks.append("# count of the energy each removal takes (vector [3]); hlpm builds it and copies it here")
-    breaks.append(f"plugin          load ./{PLUGIN_FILE}")
+    breaks.append("# fix hlpm/break (the plugin's, loaded above): fix bond/break's check plus an exact")
+    breaks.append("# count of the energy each removal takes (vector [3])")
     contact = "" if model.contact is None else f" contact {deck_number(model.contact.r_cut, 'length', model.units)}"
     names = []
     for t, bt in enumerate(model.bond_types):
@@ -241,6 +240,8 @@ def render(model):
         version=__version__,
         case_name=model.name,
         bin=_mpi.bin_dir(),
+        plugin=f"./{PLUGIN_FILE}",
+        plugin_source=f"hlpm_lammps/native/{SOURCE}",
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
         bond_coeffs="\n".join(model.law.bond_lines(u) + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
@@ -285,6 +286,34 @@ def final_frame(model):
     if model.breaking:
         lines.append("write_dump      all local bonds.dump c_bl[1] c_bl[2] modify append yes")
     return lines
+
+
+CHECKPOINT = "checkpoint.restart"  # LAMMPS' write_restart file of an interrupted or checkpointed run
+RESUMED_SERIES = "series.resumed.dat"  # a resumed run's rows, merged into series.dat after it
+
+
+def resume_deck(text, step):
+    """The deck ``text`` turned into one that continues a run from its checkpoint at ``step``:
+    read_restart instead of read_data (positions, velocities, bonds, angles, i_nb0 and the
+    plugin's counts come from it), no velocity set-up and no initial bond count; fix hlpm/break's
+    log and the dumps appended from step + 1 on, the series rows into RESUMED_SERIES (LAMMPS
+    repeats a file's header and the start row when it appends)."""
+    out = []
+    for line in text.splitlines():
+        w = line.split()
+        if w[:1] == ["read_data"]:
+            line = f"read_restart    {CHECKPOINT}"
+        elif (w[:1] == ["velocity"] and "set" in w) or w[:2] == ["variable", "nbintact"] or line.startswith("run             0 post no") \
+                or (w[:1] == ["set"] and "i_nb0" in w):
+            continue  # the checkpoint holds the velocities and the initial bond counts
+        elif w[:1] == ["fix"] and len(w) > 3 and w[3] == "hlpm/break":
+            line = line.replace(f" log {BREAK_LOG}", f" append {BREAK_LOG}")
+        elif w[:2] == ["fix", "series"]:
+            line = line.replace(" file series.dat", f" file {RESUMED_SERIES}")  # merged by the driver
+        out.append(line)
+        if w[:1] == ["dump"] and w[1] in ("traj", "bonds"):
+            out.append(f"dump_modify     {w[1]} append yes delay {step + 1}")
+    return "\n".join(out) + "\n"
 
 
 def split_run(text):

@@ -43,6 +43,8 @@
 #include "error.h"
 #include "fix.h"
 #include "force.h"
+#include "input.h"
+#include "variable.h"
 #include "memory.h"
 #include "neighbor.h"
 #include "update.h"
@@ -55,6 +57,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -103,6 +106,7 @@ class FixHlpmBreak : public Fix {
     if (atom->molecular != Atom::MOLECULAR) error->all(FLERR, "fix hlpm/break needs a molecular atom style");
     force_reneighbor = 1;
     next_reneighbor = -1;
+    restart_global = 1;  // the counts and the energy carry over a write_restart / read_restart
     vector_flag = 1;
     size_vector = 4;
     global_freq = 1;
@@ -241,6 +245,23 @@ class FixHlpmBreak : public Fix {
     laststep = step;
     if (logging) write_log(step);
     if (contactsq >= 0.0) watch_contact();
+  }
+
+  void write_restart(FILE *fp) override
+  {
+    if (comm->me != 0) return;
+    double list[3] = {(double) ntotal, (double) nangles, released};
+    int size = sizeof(list);
+    std::fwrite(&size, sizeof(int), 1, fp);
+    std::fwrite(list, sizeof(double), 3, fp);
+  }
+
+  void restart(char *buf) override
+  {
+    auto *list = (double *) buf;
+    ntotal = (bigint) list[0];
+    nangles = (bigint) list[1];
+    released = list[2];
   }
 
   double compute_vector(int n) override
@@ -508,6 +529,74 @@ class FixHlpmBreak : public Fix {
   }
 };
 
+// fix ID group hlpm/sum v_name: the sum of an equal-style variable over every step (the first
+// run's set-up step included), restart-able.  Vector: [1] the sum, [2] the value at the first step.
+// hlpm_lammps sums a load's power with it (its work, by the trapezoid rule: dt ([1] - ([2] + now)/2)).
+class FixHlpmSum : public Fix {
+ public:
+  FixHlpmSum(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    if (narg != 4 || std::strncmp(arg[3], "v_", 2) != 0) error->all(FLERR, "Illegal fix hlpm/sum command: fix ID group hlpm/sum v_name");
+    name = arg[3] + 2;
+    nevery = 1;
+    restart_global = 1;
+    vector_flag = 1;
+    size_vector = 2;
+    global_freq = 1;
+    extvector = 0;
+    sum = first = 0.0;
+    started = 0;
+    last = -1;
+  }
+
+  int setmask() override { return END_OF_STEP; }
+
+  void setup(int) override
+  {
+    if (!started) add();  // the first run's set-up: step 0's value
+  }
+
+  void end_of_step() override { add(); }
+
+  double compute_vector(int n) override { return n == 0 ? sum : first; }
+
+  void write_restart(FILE *fp) override
+  {
+    if (comm->me != 0) return;
+    double list[4] = {sum, first, (double) started, (double) last};
+    int size = sizeof(list);
+    std::fwrite(&size, sizeof(int), 1, fp);
+    std::fwrite(list, sizeof(double), 4, fp);
+  }
+
+  void restart(char *buf) override
+  {
+    auto *list = (double *) buf;
+    sum = list[0];
+    first = list[1];
+    started = (int) list[2];
+    last = (bigint) list[3];
+  }
+
+ private:
+  std::string name;
+  double sum, first;
+  int started;
+  bigint last;
+
+  void add()
+  {
+    if (update->ntimestep == last) return;  // a set-up of a later run at the same step
+    int ivar = input->variable->find(name.c_str());
+    if (ivar < 0) error->all(FLERR, "fix hlpm/sum: no such variable");
+    double v = input->variable->compute_equal(ivar);
+    if (!started) first = v;
+    started = 1;
+    sum += v;
+    last = update->ntimestep;
+  }
+};
+
 }    // namespace
 
 extern "C" {
@@ -527,6 +616,11 @@ static void *creator(void *lmp, int argc, char **argv)
   return (void *) new FixHlpmBreak((LAMMPS *) lmp, argc, argv);
 }
 
+static void *sum_creator(void *lmp, int argc, char **argv)
+{
+  return (void *) new FixHlpmSum((LAMMPS *) lmp, argc, argv);
+}
+
 void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   lammpsplugin_t p;
@@ -537,6 +631,10 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.author = "hlpm_lammps";
   p.creator.v2 = (lammpsplugin_factory2 *) &creator;
   p.handle = handle;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.name = "hlpm/sum";
+  p.info = "the sum of a variable over every step, restart-able (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &sum_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
 }
 }
