@@ -1,0 +1,95 @@
+"""Thermal HLPM, the conduction kernel (paper Section 2.2; docs/physics.md#thermal-lattice).
+
+Each particle carries a temperature T (K).  Heat flows along every intact bond, q_ij = G (T_j - T_i)
+(W), G the bond conductance mapped from the thermal conductivity kappa so that the lattice obeys
+Fourier's law in the long-wave limit; a particle's heat capacity is m C (J/K), and an absorbing
+particle takes P_d V (W) from volumetric heating (microwave), V = m / rho its volume.  So
+
+    m C dT_i/dt = sum_j G (T_j - T_i) + P_d V_i + (boundary terms),
+
+integrated explicitly (forward Euler) with a step below the stability limit 2 m C / (G lambda_max),
+lambda_max the largest eigenvalue of the bond graph's Laplacian.  Boundaries: insulated by
+default; fixed temperature (the particles held at T); convection to a gas, h_c A (T_gas - T) per
+particle of the exposed face (A its tributary area).  A broken bond conducts nothing.
+
+This module is the kernel both engines will share the definition of; it never imports LAMMPS.
+"""
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .contact import scatter_add
+
+SQRT3 = math.sqrt(3.0)
+
+
+def conductances(kind, kappa, r0, shells, thickness=None, area=None):
+    """Bond conductance G (W/K) per bond shell, from the conductivity kappa (W/m K).
+
+    chain (cross-section area A): G = kappa A / r0.  triangular (thickness h): G = kappa h / sqrt(3).
+    cubic_fd (6 neighbours at r0, 12 at sqrt(2) r0): G1 + 4 G2 = kappa r0, taken equal:
+    G = kappa r0 / 5.  The derivation is in docs/physics.md#thermal-lattice."""
+    if kind == "chain":
+        return (kappa * area / r0,) * len(shells)
+    if kind == "triangular":
+        if len(shells) != 1:
+            raise ValueError("thermal conduction on the triangular lattice: nearest neighbours only")
+        return (kappa * thickness / SQRT3,)
+    if kind == "cubic_fd":
+        return (kappa * r0 / 5.0,) * len(shells)
+    raise ValueError(kind)
+
+
+def laplacian(n, pairs, g):
+    """The bond graph's weighted Laplacian L (n x n, W/K): (L T)_i = sum_j g_ij (T_i - T_j)."""
+    i, j = pairs[:, 0], pairs[:, 1]
+    off = sp.coo_matrix((np.r_[-g, -g], (np.r_[i, j], np.r_[j, i])), shape=(n, n))
+    diag = sp.diags(np.bincount(i, g, n) + np.bincount(j, g, n))
+    return (off + diag).tocsr()
+
+
+def stable_dt(n, pairs, g, heat_capacity):
+    """The forward-Euler limit 2 / lambda_max of (1 / m C) L (s), found numerically."""
+    s = sp.diags(1.0 / np.sqrt(heat_capacity))
+    S = s @ laplacian(n, pairs, g) @ s  # symmetric, with the eigenvalues of (1 / m C) L
+    # a fixed start vector (eigsh's default is random), and not the constant one, L's null vector
+    v0 = np.cos(1.7 * np.arange(n)) + 0.1
+    lam = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=1e-10, v0=v0)[0]
+    return 2.0 / lam
+
+
+class Conduction:
+    """Explicit conduction on a particle set: temperatures T (K, n), bonds (k, 2) with
+    conductances g (W/K), heat capacities mC (J/K, n); optional sources (W, n), held particles
+    (their T fixed) and convection (h_c A per particle, W/K, and the gas temperature, K)."""
+
+    def __init__(self, T, pairs, g, heat_capacity, source=None, held=None, convection=None, gas_T=0.0):
+        self.T = np.asarray(T, float).copy()
+        self.pairs, self.g = np.asarray(pairs, np.int64).reshape(-1, 2), np.asarray(g, float)
+        self.mC = np.asarray(heat_capacity, float)
+        self.n = len(self.T)
+        self.source = np.zeros(self.n) if source is None else np.asarray(source, float)
+        self.held = np.zeros(self.n, bool) if held is None else np.asarray(held, bool)
+        self.hA = np.zeros(self.n) if convection is None else np.asarray(convection, float)
+        self.gas_T = gas_T
+
+    def heat_flow(self, T=None):
+        """Net heat flow into each particle (W): the bonds', the sources', the convection's."""
+        T = self.T if T is None else T
+        i, j = self.pairs[:, 0], self.pairs[:, 1]
+        q = self.g * (T[j] - T[i])
+        flow = scatter_add(self.n, i, q) - scatter_add(self.n, j, q)
+        return flow + self.source + self.hA * (self.gas_T - T)
+
+    def step(self, dt):
+        """One forward-Euler step of dt (s); the held particles keep their temperature."""
+        dT = dt * self.heat_flow() / self.mC
+        dT[self.held] = 0.0
+        self.T += dT
+
+    def remove(self, keep):
+        """Keep only the bonds where ``keep`` is true (a broken bond conducts nothing)."""
+        self.pairs, self.g = self.pairs[keep], self.g[keep]

@@ -1,0 +1,125 @@
+"""Thermal conduction kernel (thermal.py) against closed forms (docs/physics.md#thermal-lattice).
+
+Material: calcite-like, kappa 3.6 W/m K, rho 2710 kg/m^3, C 820 J/kg K (D = kappa / (rho C)
+= 1.62e-6 m^2/s); r0 = 0.1 mm, thickness 0.1 mm."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.special import erfc
+
+from hlpm_lammps import lattice
+from hlpm_lammps.thermal import Conduction, conductances, laplacian, stable_dt
+
+KAPPA, RHO, C = 3.6, 2710.0, 820.0
+D = KAPPA / (RHO * C)
+R0, H = 1e-4, 1e-4
+
+
+def chain(n):
+    area = R0 * R0
+    pairs = np.column_stack([np.arange(n - 1), np.arange(1, n)])
+    g = np.full(n - 1, conductances("chain", KAPPA, R0, (1.0,), area=area)[0])
+    mC = np.full(n, RHO * area * R0 * C)
+    return pairs, g, mC
+
+
+def triangular(size):
+    x = lattice.sites("triangular", R0, size)
+    pairs, _ = lattice.bonds("triangular", R0, x)
+    g = np.full(len(pairs), conductances("triangular", KAPPA, R0, (1.0,), thickness=H)[0])
+    mC = np.full(len(x), RHO * math.sqrt(3) / 2 * R0 * R0 * H * C)
+    return x, pairs, g, mC
+
+
+def test_adiabatic_heating():
+    """No bonds, a source P_d V per particle: dT/dt = P_d / (rho C), to 1e-6 (forward Euler is
+    exact for a constant rate; the bound is round-off over 1000 steps)."""
+    P, V = 2.0e9, R0 ** 3  # W/m^3, m^3
+    c = Conduction(np.full(5, 300.0), np.zeros((0, 2)), np.zeros(0), np.full(5, RHO * V * C), source=np.full(5, P * V))
+    for _ in range(1000):
+        c.step(1e-4)
+    expect = 300.0 + P / (RHO * C) * 0.1
+    assert np.max(np.abs(c.T - expect)) / (expect - 300.0) < 1e-6
+
+
+def test_stability_limit_of_the_bond_graphs():
+    """2 m C / (G lambda_max): lambda_max -> 4 (chain), 9 (triangular) on large lattices (the
+    finite lattices' own eigenvalue lies a little below)."""
+    pairs, g, mC = chain(400)
+    assert stable_dt(400, pairs, g, mC) == pytest.approx(2 * mC[0] / (4 * g[0]), rel=1e-3)
+    x, pairs, g, mC = triangular((40 * R0, 40 * R0, 0.0))
+    assert stable_dt(len(x), pairs, g, mC) == pytest.approx(2 * mC[0] / (9 * g[0]), rel=0.02)
+
+
+def test_steady_linear_profile():
+    """Both ends held at 300 K and 400 K: the chain relaxes to the linear profile, to 1e-6."""
+    n = 21
+    pairs, g, mC = chain(n)
+    T = np.full(n, 300.0)
+    T[-1] = 400.0
+    held = np.zeros(n, bool)
+    held[[0, -1]] = True
+    c = Conduction(T, pairs, g, mC, held=held)
+    dt = 0.5 * stable_dt(n, pairs, g, mC)
+    for _ in range(20000):
+        c.step(dt)
+    assert np.max(np.abs(c.T - np.linspace(300.0, 400.0, n))) < 1e-6 * 100.0
+
+
+def test_step_temperature_on_a_half_space():
+    """The end of a long chain held at 400 K from t = 0 (300 K elsewhere): T = T0 + (Ts - T0)
+    erfc(x / (2 sqrt(D t))) within 1e-3 of Ts - T0 once the front has spread over ~20 r0 (the
+    issue asks 1 %; the lattice's error is O((r0 / L)^2), forward Euler's O(dt / t): measured
+    1.4e-4)."""
+    n = 600
+    pairs, g, mC = chain(n)
+    T = np.full(n, 300.0)
+    T[0] = 400.0
+    held = np.zeros(n, bool)
+    held[0] = True
+    c = Conduction(T, pairs, g, mC, held=held)
+    dt = 0.2 * stable_dt(n, pairs, g, mC)
+    t_end = (20 * R0) ** 2 / (4 * D)
+    steps = int(round(t_end / dt))
+    for _ in range(steps):
+        c.step(dt)
+    x = R0 * np.arange(n)
+    expect = 300.0 + 100.0 * erfc(x / (2 * np.sqrt(D * steps * dt)))
+    assert np.max(np.abs(c.T - expect)) < 1e-3 * 100.0
+
+
+def test_pulse_spreads_isotropically_at_the_continuum_diffusivity():
+    """A heat pulse at the centre of a triangular plate: equal second moments along x and y, each
+    growing as 2 D t, to 1e-8 (the issue asks 1 % and 2 %: on a lattice the pulse has not left,
+    forward Euler moves the second moments exactly, so only round-off is left; measured 5e-14 and
+    8e-13)."""
+    x, pairs, g, mC = triangular((60 * R0, 60 * R0 * math.sqrt(3) / 2 * 1.16, 0.0))
+    centre = np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1))
+    T = np.zeros(len(x))
+    T[centre] = 1.0
+    c = Conduction(T, pairs, g, mC)
+    dt = 0.25 * stable_dt(len(x), pairs, g, mC)
+    steps = int(round((4 * R0) ** 2 / (2 * D) / dt))
+    for _ in range(steps):
+        c.step(dt)
+    w = c.T / c.T.sum()
+    d = x - x[centre]
+    mx, my = float(w @ d[:, 0] ** 2), float(w @ d[:, 1] ** 2)
+    assert mx == pytest.approx(my, rel=1e-8)
+    assert mx == pytest.approx(2 * D * steps * dt, rel=1e-8)
+
+
+def test_broken_bond_conducts_nothing():
+    """A chain cut in the middle: no heat crosses; the hot half keeps its heat."""
+    pairs, g, mC = chain(10)
+    T = np.r_[np.full(5, 400.0), np.full(5, 300.0)]
+    c = Conduction(T, pairs, g, mC)
+    c.remove(np.arange(len(pairs)) != 4)
+    for _ in range(2000):
+        c.step(0.5 * stable_dt(10, c.pairs, c.g, mC))
+    np.testing.assert_allclose(c.T[:5], 400.0, rtol=1e-12)
+    np.testing.assert_allclose(c.T[5:], 300.0, rtol=1e-12)
+    L = laplacian(10, c.pairs, c.g)
+    assert abs(L.sum()) < 1e-12  # rows sum to zero: heat is conserved by the bonds
