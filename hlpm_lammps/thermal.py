@@ -93,3 +93,11 @@ class Conduction:
     def remove(self, keep):
         """Keep only the bonds where ``keep`` is true (a broken bond conducts nothing)."""
         self.pairs, self.g = self.pairs[keep], self.g[keep]
+
+
+def expanded_rest_lengths(r0, alpha, T, pairs, T_ref):
+    """Thermal strain on the bonds: each intact bond's rest length r0 (1 + alpha dT_bond), dT_bond
+    the mean of its two particles' temperature rises over T_ref (K); alpha (1/K) per bond or one
+    value.  Isotropic expansion leaves the angles' rest angles as they are."""
+    dT = 0.5 * (T[pairs[:, 0]] + T[pairs[:, 1]]) - T_ref
+    return np.asarray(r0, float) * (1.0 + np.asarray(alpha, float) * dT)

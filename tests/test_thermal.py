@@ -123,3 +123,57 @@ def test_broken_bond_conducts_nothing():
     np.testing.assert_allclose(c.T[5:], 300.0, rtol=1e-12)
     L = laplacian(10, c.pairs, c.g)
     assert abs(L.sum()) < 1e-12  # rows sum to zero: heat is conserved by the bonds
+
+
+def _plate(*extra):
+    from conftest import model
+
+    return model("wave_2d_dynamic", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]", "interaction.breaking=false",
+                 "geometry.bodies.0.size=[0.012, 0.008]", *extra)
+
+
+def test_free_uniform_heating_leaves_no_stress():
+    """A free plate heated uniformly by dT: at positions scaled by 1 + alpha dT every force is
+    zero (to round-off), so its equilibrium strain is alpha dT exactly and its stress zero."""
+    from hlpm_lammps.forces import ForceField
+    from hlpm_lammps.thermal import expanded_rest_lengths
+
+    m = _plate()
+    alpha, dT = 1.0e-5, 200.0
+    field = ForceField(m)
+    T = np.full(m.n_particles, 300.0 + dT)
+    field.bonds.r0 = expanded_rest_lengths(field.bonds.r0, alpha, T, field.bonds.pairs, 300.0)
+    x = m.positions * (1 + alpha * dT)
+    f, _ = field.compute(x)
+    k = m.bond_types[0].k
+    assert np.max(np.abs(f)) < 1e-9 * k * m.r0 * alpha * dT
+
+
+def test_held_plate_heated_carries_the_plane_stress_thermal_stress():
+    """The same plate held at its size and heated by dT: the bonds' virial stress of each interior
+    particle, (rho / m) sum over its bonds of f r n n / 2, is -E alpha dT / (1 - nu) in x and y and
+    zero in shear (plane stress; the alpha lattice's nu = 1/3), to 1e-9."""
+    from hlpm_lammps.forces import ForceField
+    from hlpm_lammps.thermal import expanded_rest_lengths
+
+    m = _plate()
+    alpha, dT = 1.0e-5, 200.0
+    field = ForceField(m)
+    b = field.bonds
+    b.r0 = expanded_rest_lengths(b.r0, alpha, np.full(m.n_particles, 300.0 + dT), b.pairs, 300.0)
+    x = m.positions
+    d = x[b.pairs[:, 1]] - x[b.pairs[:, 0]]
+    r = np.linalg.norm(d, axis=1)
+    tension = 2.0 * b.K * (r - b.r0)  # bond_style harmonic: F = 2 K (r - r0), > 0 pulling
+    # per-particle virial: half of each of its bonds' f r n n over its own volume m / rho
+    w = (tension * r)[:, None, None] * np.einsum("ka,kb->kab", d / r[:, None], d / r[:, None])
+    per = np.zeros((m.n_particles, 3, 3))
+    np.add.at(per, b.pairs[:, 0], 0.5 * w)
+    np.add.at(per, b.pairs[:, 1], 0.5 * w)
+    lo, hi = x.min(axis=0) + 3 * m.r0, x.max(axis=0) - 3 * m.r0
+    inner = np.all((x[:, :2] > lo[:2]) & (x[:, :2] < hi[:2]), axis=1)
+    sigma = per[inner].mean(axis=0) / (m.mass / m.case.material.rho)
+    E, nu = m.case.material.E, 1.0 / 3.0
+    expect = -E * alpha * dT / (1 - nu)
+    assert sigma[0, 0] == pytest.approx(expect, rel=1e-9) and sigma[1, 1] == pytest.approx(expect, rel=1e-9)
+    assert abs(sigma[0, 1]) < 1e-9 * abs(expect)
