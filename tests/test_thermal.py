@@ -177,3 +177,15 @@ def test_held_plate_heated_carries_the_plane_stress_thermal_stress():
     expect = -E * alpha * dT / (1 - nu)
     assert sigma[0, 0] == pytest.approx(expect, rel=1e-9) and sigma[1, 1] == pytest.approx(expect, rel=1e-9)
     assert abs(sigma[0, 1]) < 1e-9 * abs(expect)
+
+
+def test_convection_to_a_gas():
+    """One particle, h_c A (T_gas - T): Newton's cooling, T_gas + (T0 - T_gas) exp(-t / tau),
+    tau = m C / (h_c A), within 1e-3 of the jump at dt = tau / 1000 (forward Euler's error,
+    t / (2 tau) x dt / tau x exp(-t / tau) at most, 2e-4 here)."""
+    mC, hA = RHO * R0 ** 3 * C, 25.0 * R0 ** 2
+    c = Conduction([1000.0], np.zeros((0, 2)), np.zeros(0), [mC], convection=[hA], gas_T=300.0)
+    tau = mC / hA
+    for _ in range(2000):
+        c.step(tau / 1000)
+    assert c.T[0] == pytest.approx(300.0 + 700.0 * math.exp(-2.0), abs=1e-3 * 700.0)
