@@ -189,3 +189,27 @@ def test_convection_to_a_gas():
     for _ in range(2000):
         c.step(tau / 1000)
     assert c.T[0] == pytest.approx(300.0 + 700.0 * math.exp(-2.0), abs=1e-3 * 700.0)
+
+
+def test_cubic_lattice_conducts_at_the_continuum_diffusivity():
+    """cubic_fd with G = kappa r0 / 5 on both shells (6 neighbours at r0, 12 at sqrt 2 r0): a pulse
+    spreads with equal second moments along x, y, z, each growing as 2 D t (to 1e-8, exact as on
+    the triangular lattice), and the stability limit is 2 m C / (24 G) (to 2 % on a 12^3 block)."""
+    x = lattice.sites("cubic_fd", R0, (12 * R0, 12 * R0, 12 * R0))
+    pairs, _ = lattice.bonds("cubic_fd", R0, x)
+    g = np.full(len(pairs), conductances("cubic_fd", KAPPA, R0, (1.0, math.sqrt(2)))[0])
+    mC = np.full(len(x), RHO * R0 ** 3 * C)
+    assert stable_dt(len(x), pairs, g, mC) == pytest.approx(2 * mC[0] / (24 * g[0]), rel=0.02)
+    centre = np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1))
+    T = np.zeros(len(x))
+    T[centre] = 1.0
+    c = Conduction(T, pairs, g, mC)
+    dt = 0.25 * stable_dt(len(x), pairs, g, mC)
+    steps = int(round((1.0 * R0) ** 2 / (2 * D) / dt))
+    for _ in range(steps):
+        c.step(dt)
+    w = c.T / c.T.sum()
+    d = x - x[centre]
+    m2 = [float(w @ d[:, a] ** 2) for a in range(3)]
+    assert m2[0] == pytest.approx(m2[1], rel=1e-8) and m2[0] == pytest.approx(m2[2], rel=1e-8)
+    assert m2[0] == pytest.approx(2 * D * steps * dt, rel=1e-8)
