@@ -2,7 +2,8 @@
 built on first use against the headers of the installed LAMMPS wheel.
 
 The build needs a C++17 compiler (``c++``, or $CXX); the library goes to a cache folder
-($HLPM_CACHE, else $XDG_CACHE_HOME/hlpm_lammps, else ~/.cache/hlpm_lammps), named after a hash
+($HLPM_CACHE, else $XDG_CACHE_HOME/hlpm_lammps, else ~/.cache/hlpm_lammps, else a per-user folder
+in the temporary directory when that one cannot be made), named after a hash
 of the source, the LAMMPS version and the compiler, so that a changed source or LAMMPS rebuilds
 it.  Concurrent builds (mpiexec ranks) are safe: each writes a private file and renames it.
 """
@@ -66,7 +67,13 @@ def plugin_path():
     if out.exists():
         return out
     include, mpi = _lammps_dirs()
-    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError:  # no writable home: a per-user folder in the temporary directory
+        out = Path(tempfile.gettempdir()) / f"hlpm_lammps-{os.getuid()}" / key / PLUGIN_FILE
+        if out.exists():
+            return out
+        out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
         src = Path(tmp) / SOURCE
         src.write_bytes(source)
