@@ -12,7 +12,8 @@ lambda_max the largest eigenvalue of the bond graph's Laplacian.  Boundaries: in
 default; fixed temperature (the particles held at T); convection to a gas, h_c A (T_gas - T) per
 particle of the exposed face (A its tributary area).  A broken bond conducts nothing.
 
-This module is the kernel both engines will share the definition of; it never imports LAMMPS.
+This module is the reference engine's kernel and never imports LAMMPS; the LAMMPS plugin's
+``fix hlpm/conduct`` (hlpm_lammps/native) takes the same step (tests/test_thermal.py compares them).
 """
 
 import math

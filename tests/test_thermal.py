@@ -213,3 +213,64 @@ def test_cubic_lattice_conducts_at_the_continuum_diffusivity():
     m2 = [float(w @ d[:, a] ** 2) for a in range(3)]
     assert m2[0] == pytest.approx(m2[1], rel=1e-8) and m2[0] == pytest.approx(m2[2], rel=1e-8)
     assert m2[0] == pytest.approx(2 * D * steps * dt, rel=1e-8)
+
+
+def _conduction_deck(tmp_path):
+    """A plate with a heat pulse at its centre for fix hlpm/conduct, no mechanics, 200 steps:
+    (the reference kernel's temperatures after the same steps, the deck's folder)."""
+    from hlpm_lammps.io.lammps_data import write_data
+    from hlpm_lammps.native import copy_plugin
+    from hlpm_lammps.thermal import conductances
+
+    m = _plate()
+    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
+    mC, n = m.mass * C, m.n_particles
+    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
+    centre = int(np.argmin(np.linalg.norm(m.positions - m.positions.mean(axis=0), axis=1)))
+    write_data(m, tmp_path / "data.lmp")
+    copy_plugin(tmp_path)
+    (tmp_path / "in.lmp").write_text(f"""units si
+dimension 2
+boundary s s p
+atom_style angle
+atom_modify map array sort 0 0.0
+newton on
+fix Tp all property/atom d_T ghost yes
+read_data data.lmp
+bond_style zero
+bond_coeff *
+special_bonds lj/coul 0 1 1
+comm_modify cutoff {3 * m.r0}
+plugin load ./hlpm_break.so
+set group all d_T 0.0
+set atom {centre + 1} d_T 1.0
+fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}
+run 200
+write_dump all custom T.dump id d_T modify sort id format float %.17g
+""")
+    T = np.zeros(n)
+    T[centre] = 1.0
+    c = Conduction(T, m.bonds, np.full(len(m.bonds), G), np.full(n, mC))
+    for _ in range(200):
+        c.step(dt)
+    assert c.T.max() < 0.5 and np.count_nonzero(c.T > 1e-6) > 50  # it spread
+    return c.T, tmp_path
+
+
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
+def test_lammps_conducts_as_the_reference_kernel(ranks, tmp_path):
+    """fix hlpm/conduct (the plugin's) on the triangular plate, no mechanics: a heat pulse after
+    200 steps has the temperatures thermal.Conduction gives, to 1e-12 of the peak (the same
+    forward-Euler sum in another order; measured 2e-16, serial and on 2 ranks)."""
+    import subprocess
+
+    from conftest import BIN, hlpm_env
+
+    expect, d = _conduction_deck(tmp_path)
+    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [str(BIN / "lmp"), "-in", "in.lmp",
+                                                                              "-log", "none", "-screen", "none"]
+    subprocess.run(cmd, cwd=d, check=True, env=hlpm_env())
+    rows = np.loadtxt(d / "T.dump", skiprows=9)
+    T = np.empty(len(expect))
+    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
+    assert np.max(np.abs(T - expect)) <= 1e-12 * expect.max()

@@ -597,6 +597,92 @@ class FixHlpmSum : public Fix {
   }
 };
 
+// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...]: thermal conduction along the bonds
+// (docs/physics.md#thermal-lattice).  Every Nevery steps (end_of_step) each atom of the group
+// advances its temperature, the per-atom property d_T (fix property/atom d_T ghost yes), by one
+// forward-Euler step of dt (s): T += dt sum_j G_t (T_j - T_i) / mC, over its intact bonds of
+// type t (a broken bond conducts nothing); atoms outside the group keep theirs (held).  mC (J/K)
+// is the atoms' heat capacity, G_t (W/K) each bond type's conductance.  The reference engine's
+// kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares the two.
+class FixHlpmConduct : public Fix {
+ public:
+  FixHlpmConduct(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    if (narg < 7) error->all(FLERR, "Illegal fix hlpm/conduct command: fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...]");
+    nevery = std::atoi(arg[3]);
+    dt = std::atof(arg[4]);
+    mC = std::atof(arg[5]);
+    for (int k = 6; k < narg; k++) G.push_back(std::atof(arg[k]));
+    if (nevery <= 0 || dt <= 0.0 || mC <= 0.0) error->all(FLERR, "fix hlpm/conduct: Nevery, dt and mC must be > 0");
+    if ((int) G.size() != atom->nbondtypes) error->all(FLERR, "fix hlpm/conduct: one conductance per bond type");
+    comm_forward = 1;
+    comm_reverse = 1;
+    nmax = 0;
+    heat = nullptr;
+  }
+
+  ~FixHlpmConduct() override { memory->destroy(heat); }
+
+  int setmask() override { return END_OF_STEP; }
+
+  void end_of_step() override
+  {
+    if (update->ntimestep % nevery) return;
+    int flag, cols;
+    int index = atom->find_custom("T", flag, cols);
+    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/conduct needs fix property/atom d_T ghost yes");
+    T = atom->dvector[index];
+    if (atom->nmax > nmax) {
+      nmax = atom->nmax;
+      memory->destroy(heat);
+      memory->create(heat, nmax, "hlpm/conduct:heat");
+    }
+    comm->forward_comm(this);  // the ghosts' temperatures
+    int nall = atom->nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) heat[i] = 0.0;
+    int **bl = neighbor->bondlist;
+    for (int n = 0; n < neighbor->nbondlist; n++) {
+      int i = bl[n][0], j = bl[n][1], t = bl[n][2];
+      if (t <= 0) continue;
+      double q = G[t - 1] * (T[j] - T[i]);
+      heat[i] += q;
+      heat[j] -= q;
+    }
+    if (force->newton_bond) comm->reverse_comm(this);  // the ghosts' shares to their owners
+    int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (mask[i] & groupbit) T[i] += dt * heat[i] / mC;
+  }
+
+  int pack_forward_comm(int n, int *list, double *buf, int, int *) override
+  {
+    for (int i = 0; i < n; i++) buf[i] = T[list[i]];
+    return n;
+  }
+
+  void unpack_forward_comm(int n, int first, double *buf) override
+  {
+    for (int i = 0; i < n; i++) T[first + i] = buf[i];
+  }
+
+  int pack_reverse_comm(int n, int first, double *buf) override
+  {
+    for (int i = 0; i < n; i++) buf[i] = heat[first + i];
+    return n;
+  }
+
+  void unpack_reverse_comm(int n, int *list, double *buf) override
+  {
+    for (int i = 0; i < n; i++) heat[list[i]] += buf[i];
+  }
+
+ private:
+  double dt, mC;
+  std::vector<double> G;
+  double *T = nullptr, *heat;
+  int nmax;
+};
+
 }    // namespace
 
 extern "C" {
@@ -616,6 +702,11 @@ static void *creator(void *lmp, int argc, char **argv)
   return (void *) new FixHlpmBreak((LAMMPS *) lmp, argc, argv);
 }
 
+static void *conduct_creator(void *lmp, int argc, char **argv)
+{
+  return (void *) new FixHlpmConduct((LAMMPS *) lmp, argc, argv);
+}
+
 static void *sum_creator(void *lmp, int argc, char **argv)
 {
   return (void *) new FixHlpmSum((LAMMPS *) lmp, argc, argv);
@@ -631,6 +722,10 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.author = "hlpm_lammps";
   p.creator.v2 = (lammpsplugin_factory2 *) &creator;
   p.handle = handle;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.name = "hlpm/conduct";
+  p.info = "thermal conduction along the bonds (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &conduct_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
   p.name = "hlpm/sum";
   p.info = "the sum of a variable over every step, restart-able (hlpm_lammps)";
