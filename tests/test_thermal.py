@@ -274,3 +274,49 @@ def test_lammps_conducts_as_the_reference_kernel(ranks, tmp_path):
     T = np.empty(len(expect))
     T[rows[:, 0].astype(int) - 1] = rows[:, 1]
     assert np.max(np.abs(T - expect)) <= 1e-12 * expect.max()
+
+
+def test_lammps_thermal_bonds_push_as_the_reference_kernel(tmp_path):
+    """bond_style hlpm/thermal (the plugin's) on the plate with a random temperature field: the
+    forces at step 0 equal the reference force field's with thermal.expanded_rest_lengths, to
+    1e-10 of the largest."""
+    from hlpm_lammps.engines.lammps import _cwd, new_lammps
+    from hlpm_lammps.forces import ForceField
+    from hlpm_lammps.io.lammps_data import write_data
+    from hlpm_lammps.native import copy_plugin
+    from hlpm_lammps.thermal import expanded_rest_lengths
+
+    m = _plate()
+    n, alpha, bt = m.n_particles, 1.0e-5, m.bond_types[0]
+    T = 300.0 + 400.0 * np.random.default_rng(3).random(n)
+    write_data(m, tmp_path / "data.lmp")
+    copy_plugin(tmp_path)
+    lmp = new_lammps()
+    try:
+        with _cwd(tmp_path):
+            lmp.commands_string(f"""
+units si
+dimension 2
+boundary s s p
+atom_style angle
+atom_modify map array sort 0 0.0
+newton on
+fix Tp all property/atom d_T ghost yes
+read_data data.lmp
+plugin load ./hlpm_break.so
+bond_style hlpm/thermal
+bond_coeff 1 {bt.k / 2.0!r} {bt.r0!r} {alpha!r} 300.0
+special_bonds lj/coul 0 1 1
+comm_modify cutoff {3 * m.r0}
+""")
+            for i in range(n):
+                lmp.command(f"set atom {i + 1} d_T {float(T[i])!r}")
+            lmp.command("run 0 post no")
+            f_lmp = np.array(lmp.gather_atoms("f", 1, 3), float).reshape(n, 3)
+    finally:
+        lmp.close()
+    field = ForceField(m)
+    field.bonds.r0 = expanded_rest_lengths(field.bonds.r0, alpha, T, field.bonds.pairs, 300.0)
+    f_ref, _ = field.compute(m.positions)
+    assert np.max(np.abs(f_ref)) > 0
+    assert np.max(np.abs(f_lmp - f_ref[:n])) <= 1e-10 * np.max(np.abs(f_ref))

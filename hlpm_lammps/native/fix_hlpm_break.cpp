@@ -39,6 +39,7 @@
 #include "angle.h"
 #include "atom.h"
 #include "bond.h"
+#include "utils.h"
 #include "comm.h"
 #include "error.h"
 #include "fix.h"
@@ -652,6 +653,7 @@ class FixHlpmConduct : public Fix {
     int *mask = atom->mask;
     for (int i = 0; i < atom->nlocal; i++)
       if (mask[i] & groupbit) T[i] += dt * heat[i] / mC;
+    comm->forward_comm(this);  // the ghosts follow (bond_style hlpm/thermal reads them)
   }
 
   int pack_forward_comm(int n, int *list, double *buf, int, int *) override
@@ -683,6 +685,131 @@ class FixHlpmConduct : public Fix {
   int nmax;
 };
 
+// bond_style hlpm/thermal; bond_coeff t K r0 alpha T_ref: harmonic, E = K (r - r_t)^2, with the
+// rest length following the bond's temperature, r_t = r0 (1 + alpha ((T_i + T_j) / 2 - T_ref)),
+// T the per-atom property d_T (thermal strain, docs/physics.md#thermal-lattice).
+class BondHlpmThermal : public Bond {
+ public:
+  BondHlpmThermal(LAMMPS *lmp) : Bond(lmp) {}
+
+  ~BondHlpmThermal() override
+  {
+    if (allocated) {
+      memory->destroy(setflag);
+      memory->destroy(k);
+      memory->destroy(r0);
+      memory->destroy(alpha);
+      memory->destroy(tref);
+    }
+  }
+
+  void compute(int eflag, int vflag) override
+  {
+    ev_init(eflag, vflag);
+    double *T = temperatures();
+    double **x = atom->x, **f = atom->f;
+    int **bl = neighbor->bondlist;
+    int nlocal = atom->nlocal, newton = force->newton_bond;
+    for (int n = 0; n < neighbor->nbondlist; n++) {
+      int i1 = bl[n][0], i2 = bl[n][1], t = bl[n][2];
+      double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
+      double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      double dr = r - rest(t, T[i1], T[i2]);
+      double rk = k[t] * dr;
+      double fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
+      double ebond = eflag ? rk * dr : 0.0;
+      if (newton || i1 < nlocal) {
+        f[i1][0] += dx * fbond;
+        f[i1][1] += dy * fbond;
+        f[i1][2] += dz * fbond;
+      }
+      if (newton || i2 < nlocal) {
+        f[i2][0] -= dx * fbond;
+        f[i2][1] -= dy * fbond;
+        f[i2][2] -= dz * fbond;
+      }
+      if (evflag) ev_tally(i1, i2, nlocal, newton, ebond, fbond, dx, dy, dz);
+    }
+  }
+
+  void coeff(int narg, char **arg) override
+  {
+    if (narg != 5) error->all(FLERR, "bond_coeff for hlpm/thermal: type K r0 alpha T_ref");
+    if (!allocated) allocate();
+    int lo, hi;
+    utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, lo, hi, error);
+    for (int t = lo; t <= hi; t++) {
+      k[t] = std::atof(arg[1]);
+      r0[t] = std::atof(arg[2]);
+      alpha[t] = std::atof(arg[3]);
+      tref[t] = std::atof(arg[4]);
+      setflag[t] = 1;
+    }
+  }
+
+  double equilibrium_distance(int t) override { return r0[t]; }
+
+  void write_restart(FILE *fp) override
+  {
+    std::fwrite(&k[1], sizeof(double), atom->nbondtypes, fp);
+    std::fwrite(&r0[1], sizeof(double), atom->nbondtypes, fp);
+    std::fwrite(&alpha[1], sizeof(double), atom->nbondtypes, fp);
+    std::fwrite(&tref[1], sizeof(double), atom->nbondtypes, fp);
+  }
+
+  void read_restart(FILE *fp) override
+  {
+    allocate();
+    int n = atom->nbondtypes;
+    if (comm->me == 0) {
+      utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
+      utils::sfread(FLERR, &r0[1], sizeof(double), n, fp, nullptr, error);
+      utils::sfread(FLERR, &alpha[1], sizeof(double), n, fp, nullptr, error);
+      utils::sfread(FLERR, &tref[1], sizeof(double), n, fp, nullptr, error);
+    }
+    MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
+    MPI_Bcast(&r0[1], n, MPI_DOUBLE, 0, world);
+    MPI_Bcast(&alpha[1], n, MPI_DOUBLE, 0, world);
+    MPI_Bcast(&tref[1], n, MPI_DOUBLE, 0, world);
+    for (int t = 1; t <= n; t++) setflag[t] = 1;
+  }
+
+  double single(int t, double rsq, int i, int j, double &fforce) override
+  {
+    double *T = temperatures();
+    double r = std::sqrt(rsq);
+    double dr = r - rest(t, T[i], T[j]);
+    double rk = k[t] * dr;
+    fforce = r > 0.0 ? -2.0 * rk / r : 0.0;
+    return rk * dr;
+  }
+
+ private:
+  double *k = nullptr, *r0 = nullptr, *alpha = nullptr, *tref = nullptr;
+
+  void allocate()
+  {
+    allocated = 1;
+    int n = atom->nbondtypes + 1;
+    memory->create(k, n, "hlpm/thermal:k");
+    memory->create(r0, n, "hlpm/thermal:r0");
+    memory->create(alpha, n, "hlpm/thermal:alpha");
+    memory->create(tref, n, "hlpm/thermal:tref");
+    memory->create(setflag, n, "hlpm/thermal:setflag");
+    for (int t = 0; t < n; t++) setflag[t] = 0;
+  }
+
+  double rest(int t, double Ti, double Tj) const { return r0[t] * (1.0 + alpha[t] * (0.5 * (Ti + Tj) - tref[t])); }
+
+  double *temperatures()
+  {
+    int flag, cols;
+    int index = atom->find_custom("T", flag, cols);
+    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "bond_style hlpm/thermal needs fix property/atom d_T ghost yes");
+    return atom->dvector[index];
+  }
+};
+
 }    // namespace
 
 extern "C" {
@@ -707,6 +834,11 @@ static void *conduct_creator(void *lmp, int argc, char **argv)
   return (void *) new FixHlpmConduct((LAMMPS *) lmp, argc, argv);
 }
 
+static void *thermal_bond_creator(void *lmp)
+{
+  return (void *) new BondHlpmThermal((LAMMPS *) lmp);
+}
+
 static void *sum_creator(void *lmp, int argc, char **argv)
 {
   return (void *) new FixHlpmSum((LAMMPS *) lmp, argc, argv);
@@ -727,6 +859,12 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.info = "thermal conduction along the bonds (hlpm_lammps)";
   p.creator.v2 = (lammpsplugin_factory2 *) &conduct_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.style = "bond";
+  p.name = "hlpm/thermal";
+  p.info = "harmonic bond whose rest length follows its temperature (hlpm_lammps)";
+  p.creator.v1 = (void *) &thermal_bond_creator;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.style = "fix";
   p.name = "hlpm/sum";
   p.info = "the sum of a variable over every step, restart-able (hlpm_lammps)";
   p.creator.v2 = (lammpsplugin_factory2 *) &sum_creator;
