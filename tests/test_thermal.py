@@ -320,3 +320,42 @@ comm_modify cutoff {3 * m.r0}
     f_ref, _ = field.compute(m.positions)
     assert np.max(np.abs(f_ref)) > 0
     assert np.max(np.abs(f_lmp - f_ref[:n])) <= 1e-10 * np.max(np.abs(f_ref))
+
+
+def test_lammps_source_heats_as_the_reference_kernel(tmp_path):
+    """fix hlpm/conduct ... source Q on half of the plate (its left half absorbs, as a phase
+    would): after 200 steps the temperatures equal thermal.Conduction's with the same sources,
+    to 1e-12 of the rise, and the heat held is the pulse's plus what the sources gave (the plate
+    is insulated)."""
+    import subprocess
+
+    from conftest import BIN, hlpm_env
+    from hlpm_lammps.thermal import conductances
+
+    expect_pulse, d = _conduction_deck(tmp_path)
+    m = _plate()
+    n, x = m.n_particles, m.positions
+    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
+    mC, Q = m.mass * C, 1e-3  # W per particle
+    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
+    left = x[:, 0] < x[:, 0].mean()
+    deck = (d / "in.lmp").read_text()
+    deck = deck.replace(f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}",
+                        f"region lefthalf block INF {float(x[:, 0].mean())!r} INF INF INF INF units box\n"
+                        "group absorbing region lefthalf\n"
+                        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}\n"
+                        f"fix heat absorbing hlpm/conduct 1 {dt!r} {mC!r} 0.0 source {Q!r}")
+    (d / "in.lmp").write_text(deck)
+    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"], cwd=d, check=True, env=hlpm_env())
+    rows = np.loadtxt(d / "T.dump", skiprows=9)
+    T = np.empty(n)
+    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
+    start = np.zeros(n)
+    start[int(np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1)))] = 1.0
+    c = Conduction(start, m.bonds, np.full(len(m.bonds), G), np.full(n, mC), source=np.where(left, Q, 0.0))
+    for _ in range(200):
+        c.step(dt)
+    rise = 200 * dt * Q / mC
+    assert np.max(np.abs(T - c.T)) <= 1e-12 * rise
+    # an insulated plate: the heat held is the pulse's plus what the sources gave, exactly
+    assert np.sum(mC * T) == pytest.approx(mC * 1.0 + 200 * dt * Q * np.count_nonzero(left), rel=1e-12)

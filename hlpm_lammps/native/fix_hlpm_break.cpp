@@ -598,12 +598,13 @@ class FixHlpmSum : public Fix {
   }
 };
 
-// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...]: thermal conduction along the bonds
+// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q]: thermal conduction along the bonds
 // (docs/physics.md#thermal-lattice).  Every Nevery steps (end_of_step) each atom of the group
 // advances its temperature, the per-atom property d_T (fix property/atom d_T ghost yes), by one
 // forward-Euler step of dt (s): T += dt sum_j G_t (T_j - T_i) / mC, over its intact bonds of
 // type t (a broken bond conducts nothing); atoms outside the group keep theirs (held).  mC (J/K)
-// is the atoms' heat capacity, G_t (W/K) each bond type's conductance.  The reference engine's
+// is the atoms' heat capacity, G_t (W/K) each bond type's conductance, Q (W) a heat source on each
+// atom of the group (volumetric heating P_d times the atom's volume).  The reference engine's
 // kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares the two.
 class FixHlpmConduct : public Fix {
  public:
@@ -613,7 +614,14 @@ class FixHlpmConduct : public Fix {
     nevery = std::atoi(arg[3]);
     dt = std::atof(arg[4]);
     mC = std::atof(arg[5]);
-    for (int k = 6; k < narg; k++) G.push_back(std::atof(arg[k]));
+    source = 0.0;
+    for (int k = 6; k < narg; k++) {
+      if (std::strcmp(arg[k], "source") == 0 && k + 1 < narg) {
+        source = std::atof(arg[++k]);
+        continue;
+      }
+      G.push_back(std::atof(arg[k]));
+    }
     if (nevery <= 0 || dt <= 0.0 || mC <= 0.0) error->all(FLERR, "fix hlpm/conduct: Nevery, dt and mC must be > 0");
     if ((int) G.size() != atom->nbondtypes) error->all(FLERR, "fix hlpm/conduct: one conductance per bond type");
     comm_forward = 1;
@@ -652,7 +660,7 @@ class FixHlpmConduct : public Fix {
     if (force->newton_bond) comm->reverse_comm(this);  // the ghosts' shares to their owners
     int *mask = atom->mask;
     for (int i = 0; i < atom->nlocal; i++)
-      if (mask[i] & groupbit) T[i] += dt * heat[i] / mC;
+      if (mask[i] & groupbit) T[i] += dt * (heat[i] + source) / mC;
     comm->forward_comm(this);  // the ghosts follow (bond_style hlpm/thermal reads them)
   }
 
@@ -679,7 +687,7 @@ class FixHlpmConduct : public Fix {
   }
 
  private:
-  double dt, mC;
+  double dt, mC, source;
   std::vector<double> G;
   double *T = nullptr, *heat;
   int nmax;
