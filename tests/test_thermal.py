@@ -359,3 +359,43 @@ def test_lammps_source_heats_as_the_reference_kernel(tmp_path):
     assert np.max(np.abs(T - c.T)) <= 1e-12 * rise
     # an insulated plate: the heat held is the pulse's plus what the sources gave, exactly
     assert np.sum(mC * T) == pytest.approx(mC * 1.0 + 200 * dt * Q * np.count_nonzero(left), rel=1e-12)
+
+
+def test_lammps_convection_as_the_reference_kernel(tmp_path):
+    """fix hlpm/conduct ... convection d_hA T_gas, hA a per-atom property set on the plate's left
+    edge (a face exposed to hot gas), so one fix takes every flux of a step from the same
+    temperatures: after 200 steps the temperatures equal thermal.Conduction's with the same
+    convection, to 1e-12 of the gas temperature."""
+    import subprocess
+
+    from conftest import BIN, hlpm_env
+    from hlpm_lammps.thermal import conductances
+
+    _, d = _conduction_deck(tmp_path)
+    m = _plate()
+    n, x = m.n_particles, m.positions
+    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
+    mC, hA, gas = m.mass * C, 25.0 * m.r0 * m.thickness, 1200.0
+    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
+    edge = x[:, 0] < x[:, 0].min() + 0.25 * m.r0
+    deck = (d / "in.lmp").read_text().replace(
+        "fix Tp all property/atom d_T ghost yes", "fix Tp all property/atom d_T ghost yes\nfix hA all property/atom d_hA")
+    deck = deck.replace(
+        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}",
+        f"region edge block INF {float(x[:, 0].min() + 0.25 * m.r0)!r} INF INF INF INF units box\n"
+        "group exposed region edge\n"
+        f"set group exposed d_hA {hA!r}\n"
+        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r} convection d_hA {gas!r}")
+    (d / "in.lmp").write_text(deck)
+    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"], cwd=d, check=True, env=hlpm_env())
+    rows = np.loadtxt(d / "T.dump", skiprows=9)
+    T = np.empty(n)
+    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
+    start = np.zeros(n)
+    start[int(np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1)))] = 1.0
+    c = Conduction(start, m.bonds, np.full(len(m.bonds), G), np.full(n, mC), convection=np.where(edge, hA, 0.0),
+                   gas_T=gas)
+    for _ in range(200):
+        c.step(dt)
+    assert c.T[edge].min() > 1.0  # the gas heated the exposed edge
+    assert np.max(np.abs(T - c.T)) <= 1e-12 * gas

@@ -598,13 +598,18 @@ class FixHlpmSum : public Fix {
   }
 };
 
-// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q]: thermal conduction along the bonds
+// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q] [convection hA T_gas]: thermal
+// conduction along the bonds
 // (docs/physics.md#thermal-lattice).  Every Nevery steps (end_of_step) each atom of the group
 // advances its temperature, the per-atom property d_T (fix property/atom d_T ghost yes), by one
 // forward-Euler step of dt (s): T += dt sum_j G_t (T_j - T_i) / mC, over its intact bonds of
 // type t (a broken bond conducts nothing); atoms outside the group keep theirs (held).  mC (J/K)
 // is the atoms' heat capacity, G_t (W/K) each bond type's conductance, Q (W) a heat source on each
-// atom of the group (volumetric heating P_d times the atom's volume).  The reference engine's
+// atom of the group (volumetric heating P_d times the atom's volume), hA (W/K) each atom's
+// convection to a gas at T_gas (a face exposed to a fire: h_c times its tributary area).  Q and
+// hA are numbers or per-atom properties d_name (fix property/atom d_name), so that one fix
+// carries every flux of a step from the same temperatures (two fixes would split the step).  The
+// reference engine's
 // kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares the two.
 class FixHlpmConduct : public Fix {
  public:
@@ -614,10 +619,15 @@ class FixHlpmConduct : public Fix {
     nevery = std::atoi(arg[3]);
     dt = std::atof(arg[4]);
     mC = std::atof(arg[5]);
-    source = 0.0;
+    source = hA = gas = 0.0;
     for (int k = 6; k < narg; k++) {
       if (std::strcmp(arg[k], "source") == 0 && k + 1 < narg) {
-        source = std::atof(arg[++k]);
+        value(arg[++k], source, source_name);
+        continue;
+      }
+      if (std::strcmp(arg[k], "convection") == 0 && k + 2 < narg) {
+        value(arg[++k], hA, hA_name);
+        gas = std::atof(arg[++k]);
         continue;
       }
       G.push_back(std::atof(arg[k]));
@@ -659,8 +669,12 @@ class FixHlpmConduct : public Fix {
     }
     if (force->newton_bond) comm->reverse_comm(this);  // the ghosts' shares to their owners
     int *mask = atom->mask;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (mask[i] & groupbit) T[i] += dt * (heat[i] + source) / mC;
+    double *Q = per_atom(source_name), *H = per_atom(hA_name);
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double q = Q ? Q[i] : source, h = H ? H[i] : hA;
+      T[i] += dt * (heat[i] + q + h * (gas - T[i])) / mC;
+    }
     comm->forward_comm(this);  // the ghosts follow (bond_style hlpm/thermal reads them)
   }
 
@@ -687,7 +701,23 @@ class FixHlpmConduct : public Fix {
   }
 
  private:
-  double dt, mC, source;
+  double dt, mC, source, hA, gas;
+  std::string source_name, hA_name;  // per-atom properties in place of the numbers
+
+  static void value(const char *arg, double &number, std::string &name)
+  {
+    if (std::strncmp(arg, "d_", 2) == 0) name = arg + 2;
+    else number = std::atof(arg);
+  }
+
+  double *per_atom(const std::string &name)
+  {
+    if (name.empty()) return nullptr;
+    int flag, cols;
+    int index = atom->find_custom(name.c_str(), flag, cols);
+    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/conduct: no per-atom property d_{}", name);
+    return atom->dvector[index];
+  }
   std::vector<double> G;
   double *T = nullptr, *heat;
   int nmax;
