@@ -215,21 +215,37 @@ def test_cubic_lattice_conducts_at_the_continuum_diffusivity():
     assert m2[0] == pytest.approx(2 * D * steps * dt, rel=1e-8)
 
 
-def _conduction_deck(tmp_path):
-    """A plate with a heat pulse at its centre for fix hlpm/conduct, no mechanics, 200 steps:
-    (the reference kernel's temperatures after the same steps, the deck's folder)."""
-    from hlpm_lammps.io.lammps_data import write_data
-    from hlpm_lammps.native import copy_plugin
-    from hlpm_lammps.thermal import conductances
+class _Pulse:
+    """The plate with a heat pulse at its centre for fix hlpm/conduct (no mechanics, 200 steps):
+    its model, conductance G, heat capacity mC, step dt and the pulse's particle."""
 
-    m = _plate()
-    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
-    mC, n = m.mass * C, m.n_particles
-    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
-    centre = int(np.argmin(np.linalg.norm(m.positions - m.positions.mean(axis=0), axis=1)))
-    write_data(m, tmp_path / "data.lmp")
-    copy_plugin(tmp_path)
-    (tmp_path / "in.lmp").write_text(f"""units si
+    STEPS = 200
+
+    def __init__(self):
+        from hlpm_lammps.thermal import conductances
+
+        self.m = m = _plate()
+        self.n, self.x = m.n_particles, m.positions
+        self.G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
+        self.mC = m.mass * C
+        self.dt = float(0.25 * stable_dt(self.n, m.bonds, np.full(len(m.bonds), self.G), np.full(self.n, self.mC)))
+        self.centre = int(np.argmin(np.linalg.norm(self.x - self.x.mean(axis=0), axis=1)))
+
+    def conduct_fix(self):
+        return f"fix cond all hlpm/conduct 1 {self.dt!r} {self.mC!r} {self.G!r}"
+
+    def lammps(self, folder, edit=lambda deck: deck, ranks=1):
+        """Temperatures (K, by id) after the steps of the deck (passed through ``edit`` first),
+        run by the environment's lmp (under mpiexec with ranks > 1)."""
+        import subprocess
+
+        from conftest import BIN, hlpm_env
+        from hlpm_lammps.io.lammps_data import write_data
+        from hlpm_lammps.native import copy_plugin
+
+        write_data(self.m, folder / "data.lmp")
+        copy_plugin(folder)
+        (folder / "in.lmp").write_text(edit(f"""units si
 dimension 2
 boundary s s p
 atom_style angle
@@ -240,21 +256,30 @@ read_data data.lmp
 bond_style zero
 bond_coeff *
 special_bonds lj/coul 0 1 1
-comm_modify cutoff {3 * m.r0}
+comm_modify cutoff {3 * self.m.r0}
 plugin load ./hlpm_break.so
 set group all d_T 0.0
-set atom {centre + 1} d_T 1.0
-fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}
-run 200
+set atom {self.centre + 1} d_T 1.0
+{self.conduct_fix()}
+run {self.STEPS}
 write_dump all custom T.dump id d_T modify sort id format float %.17g
-""")
-    T = np.zeros(n)
-    T[centre] = 1.0
-    c = Conduction(T, m.bonds, np.full(len(m.bonds), G), np.full(n, mC))
-    for _ in range(200):
-        c.step(dt)
-    assert c.T.max() < 0.5 and np.count_nonzero(c.T > 1e-6) > 50  # it spread
-    return c.T, tmp_path
+"""))
+        cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
+            str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"]
+        subprocess.run(cmd, cwd=folder, check=True, env=hlpm_env())
+        rows = np.loadtxt(folder / "T.dump", skiprows=9)
+        T = np.empty(self.n)
+        T[rows[:, 0].astype(int) - 1] = rows[:, 1]
+        return T
+
+    def reference(self, **options):
+        """thermal.Conduction's temperatures after the same steps (options: its sources, convection)."""
+        start = np.zeros(self.n)
+        start[self.centre] = 1.0
+        c = Conduction(start, self.m.bonds, np.full(len(self.m.bonds), self.G), np.full(self.n, self.mC), **options)
+        for _ in range(self.STEPS):
+            c.step(self.dt)
+        return c.T
 
 
 @pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
@@ -262,18 +287,10 @@ def test_lammps_conducts_as_the_reference_kernel(ranks, tmp_path):
     """fix hlpm/conduct (the plugin's) on the triangular plate, no mechanics: a heat pulse after
     200 steps has the temperatures thermal.Conduction gives, to 1e-12 of the peak (the same
     forward-Euler sum in another order; measured 2e-16, serial and on 2 ranks)."""
-    import subprocess
-
-    from conftest import BIN, hlpm_env
-
-    expect, d = _conduction_deck(tmp_path)
-    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [str(BIN / "lmp"), "-in", "in.lmp",
-                                                                              "-log", "none", "-screen", "none"]
-    subprocess.run(cmd, cwd=d, check=True, env=hlpm_env())
-    rows = np.loadtxt(d / "T.dump", skiprows=9)
-    T = np.empty(len(expect))
-    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
-    assert np.max(np.abs(T - expect)) <= 1e-12 * expect.max()
+    p = _Pulse()
+    expect = p.reference()
+    assert expect.max() < 0.5 and np.count_nonzero(expect > 1e-6) > 50  # it spread
+    assert np.max(np.abs(p.lammps(tmp_path, ranks=ranks) - expect)) <= 1e-12 * expect.max()
 
 
 def test_lammps_thermal_bonds_push_as_the_reference_kernel(tmp_path):
@@ -327,38 +344,20 @@ def test_lammps_source_heats_as_the_reference_kernel(tmp_path):
     would): after 200 steps the temperatures equal thermal.Conduction's with the same sources,
     to 1e-12 of the rise, and the heat held is the pulse's plus what the sources gave (the plate
     is insulated)."""
-    import subprocess
-
-    from conftest import BIN, hlpm_env
-    from hlpm_lammps.thermal import conductances
-
-    expect_pulse, d = _conduction_deck(tmp_path)
-    m = _plate()
-    n, x = m.n_particles, m.positions
-    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
-    mC, Q = m.mass * C, 1e-3  # W per particle
-    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
-    left = x[:, 0] < x[:, 0].mean()
-    deck = (d / "in.lmp").read_text()
-    deck = deck.replace(f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}",
-                        f"region lefthalf block INF {float(x[:, 0].mean())!r} INF INF INF INF units box\n"
-                        "group absorbing region lefthalf\n"
-                        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}\n"
-                        f"fix heat absorbing hlpm/conduct 1 {dt!r} {mC!r} 0.0 source {Q!r}")
-    (d / "in.lmp").write_text(deck)
-    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"], cwd=d, check=True, env=hlpm_env())
-    rows = np.loadtxt(d / "T.dump", skiprows=9)
-    T = np.empty(n)
-    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
-    start = np.zeros(n)
-    start[int(np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1)))] = 1.0
-    c = Conduction(start, m.bonds, np.full(len(m.bonds), G), np.full(n, mC), source=np.where(left, Q, 0.0))
-    for _ in range(200):
-        c.step(dt)
-    rise = 200 * dt * Q / mC
-    assert np.max(np.abs(T - c.T)) <= 1e-12 * rise
+    p = _Pulse()
+    Q = 1e-3  # W per particle
+    half = float(p.x[:, 0].mean())
+    left = p.x[:, 0] < half
+    T = p.lammps(tmp_path, lambda deck: deck.replace(p.conduct_fix(), "\n".join([
+        f"region lefthalf block INF {half!r} INF INF INF INF units box",
+        "group absorbing region lefthalf",
+        p.conduct_fix(),
+        f"fix heat absorbing hlpm/conduct 1 {p.dt!r} {p.mC!r} 0.0 source {Q!r}"])))
+    expect = p.reference(source=np.where(left, Q, 0.0))
+    rise = p.STEPS * p.dt * Q / p.mC
+    assert np.max(np.abs(T - expect)) <= 1e-12 * rise
     # an insulated plate: the heat held is the pulse's plus what the sources gave, exactly
-    assert np.sum(mC * T) == pytest.approx(mC * 1.0 + 200 * dt * Q * np.count_nonzero(left), rel=1e-12)
+    assert np.sum(p.mC * T) == pytest.approx(p.mC * 1.0 + p.STEPS * p.dt * Q * np.count_nonzero(left), rel=1e-12)
 
 
 def test_lammps_convection_as_the_reference_kernel(tmp_path):
@@ -366,36 +365,21 @@ def test_lammps_convection_as_the_reference_kernel(tmp_path):
     edge (a face exposed to hot gas), so one fix takes every flux of a step from the same
     temperatures: after 200 steps the temperatures equal thermal.Conduction's with the same
     convection, to 1e-12 of the gas temperature."""
-    import subprocess
+    p = _Pulse()
+    hA, gas = 25.0 * p.m.r0 * p.m.thickness, 1200.0
+    bound = float(p.x[:, 0].min() + 0.25 * p.m.r0)
+    edge = p.x[:, 0] < bound
 
-    from conftest import BIN, hlpm_env
-    from hlpm_lammps.thermal import conductances
+    def edit(deck):
+        deck = deck.replace("fix Tp all property/atom d_T ghost yes",
+                            "fix Tp all property/atom d_T ghost yes\nfix hA all property/atom d_hA")
+        return deck.replace(p.conduct_fix(), "\n".join([
+            f"region edge block INF {bound!r} INF INF INF INF units box",
+            "group exposed region edge",
+            f"set group exposed d_hA {hA!r}",
+            f"{p.conduct_fix()} convection d_hA {gas!r}"]))
 
-    _, d = _conduction_deck(tmp_path)
-    m = _plate()
-    n, x = m.n_particles, m.positions
-    G = conductances("triangular", KAPPA, m.r0, (1.0,), thickness=m.thickness)[0]
-    mC, hA, gas = m.mass * C, 25.0 * m.r0 * m.thickness, 1200.0
-    dt = float(0.25 * stable_dt(n, m.bonds, np.full(len(m.bonds), G), np.full(n, mC)))
-    edge = x[:, 0] < x[:, 0].min() + 0.25 * m.r0
-    deck = (d / "in.lmp").read_text().replace(
-        "fix Tp all property/atom d_T ghost yes", "fix Tp all property/atom d_T ghost yes\nfix hA all property/atom d_hA")
-    deck = deck.replace(
-        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r}",
-        f"region edge block INF {float(x[:, 0].min() + 0.25 * m.r0)!r} INF INF INF INF units box\n"
-        "group exposed region edge\n"
-        f"set group exposed d_hA {hA!r}\n"
-        f"fix cond all hlpm/conduct 1 {dt!r} {mC!r} {G!r} convection d_hA {gas!r}")
-    (d / "in.lmp").write_text(deck)
-    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"], cwd=d, check=True, env=hlpm_env())
-    rows = np.loadtxt(d / "T.dump", skiprows=9)
-    T = np.empty(n)
-    T[rows[:, 0].astype(int) - 1] = rows[:, 1]
-    start = np.zeros(n)
-    start[int(np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1)))] = 1.0
-    c = Conduction(start, m.bonds, np.full(len(m.bonds), G), np.full(n, mC), convection=np.where(edge, hA, 0.0),
-                   gas_T=gas)
-    for _ in range(200):
-        c.step(dt)
-    assert c.T[edge].min() > 1.0  # the gas heated the exposed edge
-    assert np.max(np.abs(T - c.T)) <= 1e-12 * gas
+    T = p.lammps(tmp_path, edit)
+    expect = p.reference(convection=np.where(edge, hA, 0.0), gas_T=gas)
+    assert expect[edge].min() > 1.0  # the gas heated the exposed edge
+    assert np.max(np.abs(T - expect)) <= 1e-12 * gas
