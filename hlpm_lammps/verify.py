@@ -68,11 +68,10 @@ def _frames(rundir, n):
     return np.array(steps), np.array(xs), np.array(fds)
 
 
-def frame_differences(dir_a, dir_b, n):
-    """Per common dump frame of two run directories: (steps, whole-field difference, bonded-body
-    difference), both relative to the largest specimen displacement of run a."""
-    s_a, x_a, fd_a = _frames(dir_a, n)
-    s_b, x_b, fd_b = _frames(dir_b, n)
+def frame_differences(frames_a, frames_b):
+    """Per common dump frame of two runs' :func:`_frames`: (steps, whole-field difference,
+    bonded-body difference), both relative to the largest specimen displacement of run a."""
+    (s_a, x_a, fd_a), (s_b, x_b, fd_b) = frames_a, frames_b
     common, ia, ib = np.intersect1d(s_a, s_b, return_indices=True)
     x_a, x_b, fd_a, fd_b = x_a[ia], x_b[ib], fd_a[ia], fd_b[ib]
     scale = float(np.max(np.abs(x_a - x_a[:1]))) or 1.0
@@ -98,7 +97,8 @@ def compare_rundirs(dirs):
     a, b = (Path(dirs[k]) for k in labels[:2])
     info = json.loads((a / "model.json").read_text())
     n, dt = info["n_particles"], info["dt_s"]
-    steps, whole, body = frame_differences(a, b, n)
+    frames_b = _frames(b, n)  # read once: compared with the baseline and with the twin
+    steps, whole, body = frame_differences(_frames(a, n), frames_b)
     horizon, body_horizon = _horizon(steps, whole), _horizon(steps, body)
     br_a, br_b = _breaks(a), _breaks(b)
     upto = np.inf if horizon is None else max([s for s in steps if s < horizon], default=-1)
@@ -123,7 +123,7 @@ def compare_rundirs(dirs):
     }
     chaotic = horizon is None
     if len(labels) > 2:
-        t_steps, t_whole, _ = frame_differences(b, dirs[labels[2]], n)
+        t_steps, t_whole, _ = frame_differences(frames_b, _frames(dirs[labels[2]], n))
         t = np.interp(steps, t_steps, t_whole)
         past = (whole > DISPLACEMENT_LIMIT)
         ratio = whole[past] / np.maximum(t[past], DISPLACEMENT_LIMIT)
