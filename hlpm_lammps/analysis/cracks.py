@@ -182,6 +182,19 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
                      samples * dt, np.array(lengths), (FIT - 1) * every * dt)
 
 
+def read_tips(group):
+    """The :class:`CrackTips` results.h5 keeps in ``cracks/`` (results_h5._cracks), for plotting
+    without tracking again; the tracks' parents and nodes are not stored."""
+    rows = group["tips"][:]
+    tracks = []
+    for k in np.unique(rows[:, 0]).astype(int) if len(rows) else []:
+        sel = rows[rows[:, 0] == k]
+        tracks.append(Track(-1, None, list(sel[:, 1]), list(sel[:, 2:5])))
+    length = group["length"][:]
+    return CrackTips(tracks, group["tip_speeds"][:], group["branching"][:], length[:, 0], length[:, 1],
+                     float(group["tip_speeds"].attrs["window_s"]))
+
+
 def tip_plot(path, tips, c_r, title):
     """PNG: each track's distance from its first sample and its fitted speed against time, with
     the Rayleigh speed and the branching events."""

@@ -54,15 +54,15 @@ def _spall_line(rundir, info, case, depth):
 
 
 def _tips_plot(path, rundir, info, case, title):
-    """The crack-tip history (cracks.tip_plot), tracked again from the run's break log."""
-    from .bonds import broken_bond_log
-    from .cracks import crack_tips, tip_plot
+    """The crack-tip history (cracks.tip_plot) from the tracks results.h5 keeps."""
+    import h5py
+
+    from .cracks import read_tips, tip_plot
     from .run import material_speeds
 
-    c_l, _, c_r = material_speeds(case, info)
-    x0 = first_frame(rundir / "dump.lammpstrj")[2]
-    x0 = np.column_stack([x0["x"], x0["y"], x0["z"]])
-    tip_plot(path, crack_tips(broken_bond_log(rundir), x0, info["dt_s"], info["r0_m"], c_l, c_r), c_r, title)
+    with h5py.File(rundir / "results.h5") as h5:
+        tips = read_tips(h5["cracks"])
+    tip_plot(path, tips, material_speeds(case, info)[2], title)
 
 
 def draw(rundir, out, summary, info, case):
@@ -82,7 +82,7 @@ def draw(rundir, out, summary, info, case):
     if (rundir / "results.h5").exists():
         paths.append(out / "energy.png")
         energy_plot(paths[-1], rundir, f"{name}: energy balance")
-    if "max_crack_tip_speed_m_s" in summary["metrics"]:
+    if "max_crack_tip_speed_m_s" in summary["metrics"] and (rundir / "results.h5").exists():
         paths.append(out / "crack_tips.png")
         _tips_plot(paths[-1], rundir, info, case, f"{name}: crack tips")
     if info.get("impactor") and summary["metrics"].get("contact_time_s") is not None:
