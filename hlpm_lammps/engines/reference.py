@@ -140,6 +140,12 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
     dump = DumpReporter(model, outdir / "dump.lammpstrj", len(st.x), append=resume)
     dtfm = (0.5 * dt / mass)[:, None]
 
+    def close():  # the outputs so far: at the end, or when a signal stops the run
+        bar.close()
+        dump.close()
+        series.write(outdir / "series.dat")
+        log.write(outdir / "broken_bonds.dat")
+
     def save(step):
         tmp = outdir / (STATE_FILE + ".tmp")
         with open(tmp, "wb") as fh:
@@ -194,17 +200,11 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
             dump.fh.flush()
             save(step)
         if stop and step < model.n_steps:
-            bar.close()
-            dump.close()
-            series.write(outdir / "series.dat")
-            log.write(outdir / "broken_bonds.dat")
+            close()
             raise interrupts.Interrupted(stop, step, model.n_steps, outdir / STATE_FILE)
     wall = wall0 + time.perf_counter() - t0
     bar.update(model.n_steps - bar.n)
-    bar.close()
-    dump.close()
-    series.write(outdir / "series.dat")
-    log.write(outdir / "broken_bonds.dat")
+    close()
     x, v, q = st.x, st.v, model.n_particles
     rigid = {"impactor_position": x[q].copy(), "impactor_velocity": v[q].copy()} if model.impactor is not None else {}
     return Result("reference", x[:q], v[:q], field.bonds.pairs.copy(), field.angles.triplets.copy(), wall,
