@@ -96,19 +96,25 @@ def test_pulse_spreads_isotropically_at_the_continuum_diffusivity():
     forward Euler moves the second moments exactly, so only round-off is left; measured 5e-14 and
     8e-13)."""
     x, pairs, g, mC = triangular((60 * R0, 60 * R0 * math.sqrt(3) / 2 * 1.16, 0.0))
+    (mx, my, _), t = _pulse_moments(x, pairs, g, mC, 4 * R0)
+    assert mx == pytest.approx(my, rel=1e-8)
+    assert mx == pytest.approx(2 * D * t, rel=1e-8)
+
+
+def _pulse_moments(x, pairs, g, mC, spread):
+    """A unit heat pulse at the lattice's centre, run until sqrt(2 D t) ~ spread at a quarter of
+    the stability limit: (its second moments along x, y, z, the time t)."""
     centre = np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1))
     T = np.zeros(len(x))
     T[centre] = 1.0
     c = Conduction(T, pairs, g, mC)
     dt = 0.25 * stable_dt(len(x), pairs, g, mC)
-    steps = int(round((4 * R0) ** 2 / (2 * D) / dt))
+    steps = int(round(spread ** 2 / (2 * D) / dt))
     for _ in range(steps):
         c.step(dt)
     w = c.T / c.T.sum()
     d = x - x[centre]
-    mx, my = float(w @ d[:, 0] ** 2), float(w @ d[:, 1] ** 2)
-    assert mx == pytest.approx(my, rel=1e-8)
-    assert mx == pytest.approx(2 * D * steps * dt, rel=1e-8)
+    return [float(w @ d[:, a] ** 2) for a in range(3)], steps * dt
 
 
 def test_broken_bond_conducts_nothing():
@@ -200,19 +206,9 @@ def test_cubic_lattice_conducts_at_the_continuum_diffusivity():
     g = np.full(len(pairs), conductances("cubic_fd", KAPPA, R0, (1.0, math.sqrt(2)))[0])
     mC = np.full(len(x), RHO * R0 ** 3 * C)
     assert stable_dt(len(x), pairs, g, mC) == pytest.approx(2 * mC[0] / (24 * g[0]), rel=0.02)
-    centre = np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1))
-    T = np.zeros(len(x))
-    T[centre] = 1.0
-    c = Conduction(T, pairs, g, mC)
-    dt = 0.25 * stable_dt(len(x), pairs, g, mC)
-    steps = int(round((1.0 * R0) ** 2 / (2 * D) / dt))
-    for _ in range(steps):
-        c.step(dt)
-    w = c.T / c.T.sum()
-    d = x - x[centre]
-    m2 = [float(w @ d[:, a] ** 2) for a in range(3)]
+    m2, t = _pulse_moments(x, pairs, g, mC, 1.0 * R0)
     assert m2[0] == pytest.approx(m2[1], rel=1e-8) and m2[0] == pytest.approx(m2[2], rel=1e-8)
-    assert m2[0] == pytest.approx(2 * D * steps * dt, rel=1e-8)
+    assert m2[0] == pytest.approx(2 * D * t, rel=1e-8)
 
 
 class _Pulse:
