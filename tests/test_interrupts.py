@@ -77,4 +77,5 @@ def test_resume_ends_as_an_uninterrupted_run(engine, monkeypatch, tmp_path):
     x = [np.column_stack([f[-1][2][k] for k in "xyz"]) for f in frames]
     scale = np.abs(x[0] - np.column_stack([frames[0][0][2][k] for k in "xyz"])).max()
     assert np.abs(x[0] - x[1]).max() <= (0.0 if engine == "reference" else 1e-10 * scale)
+    assert np.array_equal(frames[0][-1][2]["v_fd"], frames[1][-1][2]["v_fd"])  # the initial bond counts restored
     assert again["energy"]["relative_drift"] == pytest.approx(full["energy"]["relative_drift"], abs=1e-9)
