@@ -1,4 +1,4 @@
-// fix ID group hlpm/break Nevery btype Rmax [contact Rc]
+// fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE] [burn d_Tb [expose d_hA d_hAx]]
 //
 // The bond-breaking check of hlpm_lammps (docs/physics.md#breaking), a LAMMPS plugin that takes
 // the place of fix bond/break with the same rule, plus an exact count of what each removal takes
@@ -6,12 +6,28 @@
 // special list per broken bond, and a neighbour-list rebuild).
 //
 // Every Nevery steps, after the drift (post_integrate), a bond of type btype between two atoms
-// of the group is a candidate when r^2 > Rmax^2.  Each atom picks, among its candidates whose r^2
-// is within a relative 1e-9 of its largest, the first in a fixed pseudo-random order of bonds
-// (rank(): a hash of the two IDs), a rule that no bond order, processor count or round-off in
-// the last digits changes; a bond breaks when both of its atoms picked it, so an atom loses at
-// most one bond of this type per check.  The angles
-// on a broken bond go with it.
+// of the group is a candidate when s > Rmax^2, s its measure of stretch: s = r^2 with any bond
+// style but bond_style hlpm/thermal; with hlpm/thermal (the active style itself, not a sub-style
+// of hybrid) s = r^2 / (r_t / r0_t)^2, the MECHANICAL stretch, r_t the bond's rest length at its
+// end atoms' current d_T (BondHlpmThermal::rest_length, ghosts' d_T included) and r0_t the type's
+// r0, so that a free thermal expansion breaks nothing.  Each atom picks, among its candidates
+// whose s is within a relative 1e-9 of its largest, the first in a fixed pseudo-random order of
+// bonds (rank(): a hash of the two IDs), a rule that no bond order, processor count or round-off
+// in the last digits changes; a bond breaks when both of its atoms picked it, so an atom loses at
+// most one bond of this type per check (by its stretch).  The angles on a broken bond go with it.
+//
+// burn d_Tb: d_Tb is a per-atom burning temperature (K; fix property/atom d_Tb ghost yes, needs
+// d_T too); an atom burns when Tb > 0 and d_T >= Tb (Tb <= 0: it never burns).  At every check,
+// before the stretch check, EVERY bond of type btype between two atoms of the group with at least
+// one burning end breaks, all in this check (the one-break-per-atom rule is the stretch check's
+// alone); these are logged, counted in [1] [2] [5], their angles removed with them and their
+// energy counted in [3] exactly like the stretch check's; that check then runs on the bonds left.
+// expose d_hA d_hAx (with burn): each end of a bond broken by burning that does not burn itself,
+// and whose burning partner faced the fire (d_hA > 0 at the check), is exposed to the fire in turn,
+// d_hA = max(d_hA, d_hAx) (W/K: d_hAx the convection conductance the atom gets when exposed, for
+// fix hlpm/conduct ... convection d_hA T_gas); an atom burning behind an intact shield (heated
+// through it, never facing the gas) exposes nothing.  The owner of each end sets it (reverse comm
+// from the rank holding the bond), then the ghosts follow (forward comm).
 //
 // Energy: each removal adds to vector element 3 the bond's (and its angles') energy at the check
 // positions plus dt/2 times the power of their forces on the half-step velocities (the second
@@ -32,7 +48,9 @@
 // appended to one, for the fixes of further bond types), written by rank 0 at each check.
 //
 // Vector (global, intensive): [1] bonds broken at this step, [2] bonds broken so far,
-// [3] energy the removals took so far (energy units), [4] angles removed so far.
+// [3] energy the removals took so far (energy units), [4] angles removed so far, [5] bonds broken
+// by burning so far (in [1] and [2] too).  All but [1] carry over write_restart / read_restart
+// (a restart file of a version before [5] cannot be read: 4 values are expected).
 //
 // Built by hlpm_lammps (hlpm_lammps/plugin.py) against the headers of the LAMMPS it runs with.
 
@@ -53,6 +71,7 @@
 #include <mpi.h>
 #include <algorithm>
 #include <array>
+#include <set>
 #include <cmath>
 #include <cstdlib>
 #include <cstdint>
@@ -67,15 +86,18 @@ using namespace FixConst;
 
 namespace {
 
-constexpr double TIE = 1e-9;     // relative r^2 window within which candidates tie
+constexpr double TIE = 1e-9;     // relative window of the stretch measure s within which candidates tie
 constexpr double STEP = 1e-6;    // central-difference displacement, in arm lengths
+
+class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
 
 class FixHlpmBreak : public Fix {
  public:
   FixHlpmBreak(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   {
-    const char *usage = "Illegal fix hlpm/break command: fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE]";
-    if (narg < 6 || narg % 2) error->all(FLERR, usage);
+    const char *usage = "Illegal fix hlpm/break command: fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE] "
+                        "[burn d_Tb [expose d_hA d_hAx]]";
+    if (narg < 6) error->all(FLERR, usage);
     nevery = std::atoi(arg[3]);
     btype = std::atoi(arg[4]);
     double rmax = std::atof(arg[5]);
@@ -85,6 +107,7 @@ class FixHlpmBreak : public Fix {
     contactsq = -1.0;
     logfile = nullptr;
     for (int iarg = 6; iarg < narg; iarg += 2) {
+      if (iarg + 1 >= narg) error->all(FLERR, usage);
       if (std::strcmp(arg[iarg], "contact") == 0) {
         double rc = std::atof(arg[iarg + 1]);
         contactsq = rc * rc;
@@ -102,14 +125,22 @@ class FixHlpmBreak : public Fix {
           if (!logfile) error->one(FLERR, "fix hlpm/break: cannot open its log file");
         }
         logging = 1;
+      } else if (std::strcmp(arg[iarg], "burn") == 0) {
+        burn_name = property(arg[iarg + 1]);
+      } else if (std::strcmp(arg[iarg], "expose") == 0) {
+        if (iarg + 2 >= narg) error->all(FLERR, usage);
+        hA_name = property(arg[iarg + 1]);
+        hAx_name = property(arg[iarg + 2]);
+        iarg++;
       } else error->all(FLERR, usage);
     }
+    if (!hA_name.empty() && burn_name.empty()) error->all(FLERR, "fix hlpm/break: expose needs burn");
     if (atom->molecular != Atom::MOLECULAR) error->all(FLERR, "fix hlpm/break needs a molecular atom style");
     force_reneighbor = 1;
     next_reneighbor = -1;
     restart_global = 1;  // the counts and the energy carry over a write_restart / read_restart
     vector_flag = 1;
-    size_vector = 4;
+    size_vector = 5;
     global_freq = 1;
     extvector = 0;
     comm_forward = 4;
@@ -118,9 +149,10 @@ class FixHlpmBreak : public Fix {
     best = nullptr;
     partner = nullptr;
     vel = nullptr;
+    burnt = nullptr;
     nstep = 0;
     laststep = -1;
-    ntotal = nangles = 0;
+    ntotal = nangles = nburnt = 0;
     released = 0.0;
     seen = -1;
   }
@@ -130,10 +162,13 @@ class FixHlpmBreak : public Fix {
     memory->destroy(best);
     memory->destroy(partner);
     memory->destroy(vel);
+    memory->destroy(burnt);
     if (logfile) std::fclose(logfile);
   }
 
   int setmask() override { return POST_INTEGRATE; }
+
+  void init() override;  // below BondHlpmThermal: finds it as the active bond style
 
   void post_integrate() override
   {
@@ -152,109 +187,46 @@ class FixHlpmBreak : public Fix {
     }
     comm->forward_comm();
     grow();
-    int nall = atom->nlocal + atom->nghost;
-    for (int i = 0; i < nall; i++) {
-      best[i] = 0.0;
-      partner[i] = 0;
-    }
-    double **x = atom->x;
-    tagint *tag = atom->tag;
-    int **bondlist = neighbor->bondlist;
-    int nbondlist = neighbor->nbondlist;
-
-    // pass 1: each atom's largest candidate r^2
-    int ncand = 0;
-    for (int n = 0; n < nbondlist; n++) {
-      double rsq;
-      if (!candidate(bondlist[n], rsq)) continue;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      best[i1] = std::max(best[i1], rsq);
-      best[i2] = std::max(best[i2], rsq);
-      ncand++;
-    }
-    int anycand = 0;
-    MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
-    if (!anycand) {
-      if (contactsq >= 0.0) watch_contact();
-      return;
-    }
-    commflag = 1;
-    if (force->newton_bond) comm->reverse_comm(this);
-    comm->forward_comm(this);
-
-    // pass 2: each atom's pick, the lowest partner ID among its near-largest candidates
-    for (int n = 0; n < nbondlist; n++) {
-      double rsq;
-      if (!candidate(bondlist[n], rsq)) continue;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (rsq >= best[i1] * (1.0 - TIE)) pick(i1, tag[i2]);
-      if (rsq >= best[i2] * (1.0 - TIE)) pick(i2, tag[i1]);
-    }
-    commflag = 2;
-    if (force->newton_bond) comm->reverse_comm(this);
-    int nlocal = atom->nlocal;
+    int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) partner[i] = 0;
     for (int i = 0; i < nlocal; i++)
       for (int k = 0; k < 3; k++) vel[i][k] = atom->v[i][k];
-    comm->forward_comm(this);  // picks and half-step velocities to the ghosts
-
-    // pass 3: remove the mutual picks and the angles on them, counting what they held
-    double half_dt = 0.5 * update->dt;
-    int newton = force->newton_bond;
-    double mine[3] = {0.0, 0.0, 0.0};  // energy, bonds, angles
-    for (int n = 0; n < nbondlist;) {
-      double rsq;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (!candidate(bondlist[n], rsq) || !mutual(i1, i2)) {
-        n++;
-        continue;
-      }
-      double w = newton ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
-      double fbond = 0.0;
-      double e = force->bond->single(bondlist[n][2], rsq, i1, i2, fbond);
-      double power = 0.0;
-      for (int k = 0; k < 3; k++) power += fbond * (x[i1][k] - x[i2][k]) * (vel[i1][k] - vel[i2][k]);
-      mine[0] += w * (e + half_dt * power);
-      mine[1] += w;
-      if (logging) {
-        int lo = tag[i1] < tag[i2] ? i1 : i2;  // newton_bond off: the entry beside the lower ID's owner
-        if (newton || lo < nlocal) {
-          logged.push_back(std::min(tag[i1], tag[i2]));
-          logged.push_back(std::max(tag[i1], tag[i2]));
-        }
-      }
-      if (contactsq >= 0.0) pending.push_back({i1, i2});
-      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
-      nbondlist--;
+    T = Tb = nullptr;
+    if (thermal || !burn_name.empty()) {
+      T = per_atom("T");
+      if (!burn_name.empty()) Tb = per_atom(burn_name);
+      commflag = 3;
+      comm->forward_comm(this);  // the ghosts' d_T (and d_Tb), whoever last changed them
     }
-    neighbor->nbondlist = nbondlist;
-    for (int i = 0; i < nlocal; i++) {
-      if (!partner[i]) continue;
-      int j = atom->map(partner[i]);
-      if (j >= 0 && partner[j] == tag[i]) forget_bond(i, partner[i]);
-    }
-    if (atom->nangles && force->angle) mine[0] += remove_angles(half_dt, mine[2]);
 
-    double all[3];
-    MPI_Allreduce(mine, all, 3, MPI_DOUBLE, MPI_SUM, world);
-    nstep = (bigint) std::llround(all[1]);
-    bigint nang = (bigint) std::llround(all[2]);
-    ntotal += nstep;
-    nangles += nang;
-    released += all[0];
-    atom->nbonds -= nstep;
-    atom->nangles -= nang;
-    laststep = step;
-    if (logging) write_log(step);
+    double mine[4] = {0.0, 0.0, 0.0, 0.0};  // energy, bonds, angles, bonds burnt
+    bool active = false;
+    if (Tb) active = burn(mine);
+    active = stretch(mine) || active;
+    if (active) {
+      double all[4];
+      MPI_Allreduce(mine, all, 4, MPI_DOUBLE, MPI_SUM, world);
+      nstep = (bigint) std::llround(all[1]);
+      bigint nang = (bigint) std::llround(all[2]);
+      ntotal += nstep;
+      nangles += nang;
+      nburnt += (bigint) std::llround(all[3]);
+      released += all[0];
+      atom->nbonds -= nstep;
+      atom->nangles -= nang;
+      laststep = step;
+      if (logging) write_log(step);
+    }
     if (contactsq >= 0.0) watch_contact();
   }
 
   void write_restart(FILE *fp) override
   {
     if (comm->me != 0) return;
-    double list[3] = {(double) ntotal, (double) nangles, released};
+    double list[4] = {(double) ntotal, (double) nangles, released, (double) nburnt};
     int size = sizeof(list);
     std::fwrite(&size, sizeof(int), 1, fp);
-    std::fwrite(list, sizeof(double), 3, fp);
+    std::fwrite(list, sizeof(double), 4, fp);
   }
 
   void restart(char *buf) override
@@ -263,6 +235,7 @@ class FixHlpmBreak : public Fix {
     ntotal = (bigint) list[0];
     nangles = (bigint) list[1];
     released = list[2];
+    nburnt = (bigint) list[3];
   }
 
   double compute_vector(int n) override
@@ -271,7 +244,8 @@ class FixHlpmBreak : public Fix {
       case 0: return laststep == update->ntimestep ? (double) nstep : 0.0;
       case 1: return (double) ntotal;
       case 2: return released;
-      default: return (double) nangles;
+      case 3: return (double) nangles;
+      default: return (double) nburnt;
     }
   }
 
@@ -281,12 +255,15 @@ class FixHlpmBreak : public Fix {
     for (int i = 0; i < n; i++) {
       int j = list[i];
       if (commflag == 1) buf[m++] = best[j];
-      else {
+      else if (commflag == 2) {
         buf[m++] = ubuf(partner[j]).d;
         buf[m++] = vel[j][0];
         buf[m++] = vel[j][1];
         buf[m++] = vel[j][2];
-      }
+      } else if (commflag == 3) {
+        buf[m++] = T[j];
+        if (Tb) buf[m++] = Tb[j];
+      } else buf[m++] = hA[j];
     }
     return m;
   }
@@ -296,12 +273,15 @@ class FixHlpmBreak : public Fix {
     int m = 0;
     for (int i = first; i < first + n; i++) {
       if (commflag == 1) best[i] = buf[m++];
-      else {
+      else if (commflag == 2) {
         partner[i] = (tagint) ubuf(buf[m++]).i;
         vel[i][0] = buf[m++];
         vel[i][1] = buf[m++];
         vel[i][2] = buf[m++];
-      }
+      } else if (commflag == 3) {
+        T[i] = buf[m++];
+        if (Tb) Tb[i] = buf[m++];
+      } else hA[i] = buf[m++];
     }
   }
 
@@ -327,11 +307,30 @@ class FixHlpmBreak : public Fix {
   double *best;
   tagint *partner;
   double **vel;
-  bigint nstep, ntotal, nangles, laststep, seen;
-  std::vector<std::array<int, 2>> pending;
+  int *burnt;  // 1 for an atom (owned or ghost) that burns at this check
+  bigint nstep, ntotal, nangles, nburnt, laststep, seen;
+  std::vector<std::array<int, 2>> pending;  // broken pairs (local indices) since the last rebuild
   std::vector<tagint> logged;  // this check's broken pairs (lower ID first) to log
   FILE *logfile;  // rank 0's
-  int logging = 0;  // broken pairs (local indices) since the last rebuild
+  int logging = 0;
+  std::string burn_name, hA_name, hAx_name;  // per-atom properties of burn and expose
+  BondHlpmThermal *thermal = nullptr;  // the active bond style when it is hlpm/thermal
+  double *T = nullptr, *Tb = nullptr, *hA = nullptr;  // this check's d_T, d_Tb, d_hA
+
+  static std::string property(const char *arg)
+  {
+    if (std::strncmp(arg, "d_", 2) != 0 || !arg[2]) return std::string();
+    return std::string(arg + 2);
+  }
+
+  double *per_atom(const std::string &name)
+  {
+    if (name.empty()) error->all(FLERR, "fix hlpm/break: burn and expose take per-atom properties d_name");
+    int flag, cols;
+    int index = atom->find_custom(name.c_str(), flag, cols);
+    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/break: no per-atom property d_{}", name);
+    return atom->dvector[index];
+  }
 
   void grow()
   {
@@ -340,21 +339,204 @@ class FixHlpmBreak : public Fix {
     memory->destroy(best);
     memory->destroy(partner);
     memory->destroy(vel);
+    memory->destroy(burnt);
     memory->create(best, nmax, "hlpm/break:best");
     memory->create(partner, nmax, "hlpm/break:partner");
     memory->create(vel, nmax, 3, "hlpm/break:vel");
+    memory->create(burnt, nmax, "hlpm/break:burnt");
   }
 
-  bool candidate(const int *b, double &rsq) const
+  bool ours(const int *b) const
   {
     if (b[2] != btype) return false;
-    int i1 = b[0], i2 = b[1];
     int *mask = atom->mask;
-    if (!(mask[i1] & groupbit) || !(mask[i2] & groupbit)) return false;
-    double **x = atom->x;
+    return (mask[b[0]] & groupbit) && (mask[b[1]] & groupbit);
+  }
+
+  static double distsq(double **x, int i1, int i2)
+  {
     double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
-    rsq = dx * dx + dy * dy + dz * dz;
-    return rsq > cutsq;
+    return dx * dx + dy * dy + dz * dz;
+  }
+
+  // (r0_t / r_t)^2 of a bond of type btype at its end atoms' d_T: s = r^2 times this
+  double mechanical(int i1, int i2) const;  // below BondHlpmThermal
+
+  // a bond of ours whose stretch measure s exceeds Rmax^2; rsq its r^2
+  bool candidate(const int *b, double &s, double &rsq) const
+  {
+    if (!ours(b)) return false;
+    rsq = distsq(atom->x, b[0], b[1]);
+    s = thermal ? rsq * mechanical(b[0], b[1]) : rsq;
+    return s > cutsq;
+  }
+
+  // the energy, the half-kick power and the log line of a bond being removed (list entry b)
+  void account(const int *b, double rsq, double half_dt, double *mine)
+  {
+    int i1 = b[0], i2 = b[1], nlocal = atom->nlocal, newton = force->newton_bond;
+    double **x = atom->x;
+    tagint *tag = atom->tag;
+    double w = newton ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
+    double fbond = 0.0;
+    double e = force->bond->single(b[2], rsq, i1, i2, fbond);
+    double power = 0.0;
+    for (int k = 0; k < 3; k++) power += fbond * (x[i1][k] - x[i2][k]) * (vel[i1][k] - vel[i2][k]);
+    mine[0] += w * (e + half_dt * power);
+    mine[1] += w;
+    if (logging) {
+      int lo = tag[i1] < tag[i2] ? i1 : i2;  // newton_bond off: the entry beside the lower ID's owner
+      if (newton || lo < nlocal) {
+        logged.push_back(std::min(tag[i1], tag[i2]));
+        logged.push_back(std::max(tag[i1], tag[i2]));
+      }
+    }
+    if (contactsq >= 0.0) pending.push_back({i1, i2});
+  }
+
+  // burn: every bond of ours with a burning end out, its angles with it, its other ends exposed;
+  // returns whether any rank burnt one (then mine holds this rank's share, [3] the bonds burnt)
+  bool burn(double *mine)
+  {
+    int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) burnt[i] = (Tb[i] > 0.0 && T[i] >= Tb[i]) ? 1 : 0;
+    int **bondlist = neighbor->bondlist;
+    int nbondlist = neighbor->nbondlist;
+    int here = 0, any = 0;
+    for (int n = 0; n < nbondlist && !here; n++)
+      if (ours(bondlist[n]) && (burnt[bondlist[n][0]] || burnt[bondlist[n][1]])) here = 1;
+    MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return false;
+    commflag = 2;
+    comm->forward_comm(this);  // half-step velocities to the ghosts (partner 0: no picks)
+    if (!hA_name.empty()) {
+      for (int i = 0; i < nall; i++) best[i] = 0.0;  // 1: an exposed end
+      hA = per_atom(hA_name);  // the ghosts' are current: only this fix changes d_hA, and it forward-comms them
+    }
+    double half_dt = 0.5 * update->dt;
+    double before = mine[1];
+    tagint *tag = atom->tag;
+    std::vector<tagint> mypairs;
+    for (int n = 0; n < nbondlist;) {
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      if (!ours(bondlist[n]) || !(burnt[i1] || burnt[i2])) {
+        n++;
+        continue;
+      }
+      account(bondlist[n], distsq(atom->x, i1, i2), half_dt, mine);
+      mypairs.push_back(std::min(tag[i1], tag[i2]));
+      mypairs.push_back(std::max(tag[i1], tag[i2]));
+      if (!hA_name.empty()) {  // the fire reaches the end a burning atom that faced it leaves open
+        if (!burnt[i1] && burnt[i2] && hA[i2] > 0.0) best[i1] = 1.0;
+        if (!burnt[i2] && burnt[i1] && hA[i1] > 0.0) best[i2] = 1.0;
+      }
+      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
+      nbondlist--;
+    }
+    neighbor->nbondlist = nbondlist;
+    mine[3] += mine[1] - before;
+
+    // every rank learns every burnt pair: the owners of both ends forget it, the angle lists drop
+    // the angles on it (an angle may sit on a rank that holds neither the bond nor its end atoms)
+    int n = (int) mypairs.size(), nprocs = comm->nprocs;
+    std::vector<int> counts(nprocs), offsets(nprocs);
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+    int total = 0;
+    for (int p = 0; p < nprocs; p++) {
+      offsets[p] = total;
+      total += counts[p];
+    }
+    std::vector<tagint> all(std::max(total, 1));
+    MPI_Allgatherv(mypairs.data(), n, MPI_LMP_TAGINT, all.data(), counts.data(), offsets.data(), MPI_LMP_TAGINT, world);
+    std::set<std::pair<tagint, tagint>> gone;
+    for (int k = 0; k < total; k += 2) gone.emplace(all[k], all[k + 1]);
+    for (const auto &p : gone) {
+      int i = atom->map(p.first), j = atom->map(p.second);
+      if (i >= 0 && i < nlocal) forget_bond(i, p.second);
+      if (j >= 0 && j < nlocal) forget_bond(j, p.first);
+    }
+    if (atom->nangles && force->angle)
+      mine[0] += remove_angles(half_dt, mine[2], [&](int a, int b) {
+        return gone.count({std::min(tag[a], tag[b]), std::max(tag[a], tag[b])}) > 0;
+      });
+
+    if (!hA_name.empty()) {
+      commflag = 1;
+      if (force->newton_bond) comm->reverse_comm(this);  // the exposed ghosts to their owners
+      hA = per_atom(hA_name);
+      double *hAx = per_atom(hAx_name);
+      for (int i = 0; i < nlocal; i++)
+        if (best[i] > 0.0) hA[i] = std::max(hA[i], hAx[i]);
+      commflag = 4;
+      comm->forward_comm(this);  // the ghosts' d_hA follow
+    }
+    return true;
+  }
+
+  // the stretch check on the bonds left; returns whether any rank had a candidate
+  bool stretch(double *mine)
+  {
+    int nall = atom->nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) {
+      best[i] = 0.0;
+      partner[i] = 0;
+    }
+    tagint *tag = atom->tag;
+    int **bondlist = neighbor->bondlist;
+    int nbondlist = neighbor->nbondlist;
+
+    // pass 1: each atom's largest candidate s
+    int ncand = 0;
+    for (int n = 0; n < nbondlist; n++) {
+      double s, rsq;
+      if (!candidate(bondlist[n], s, rsq)) continue;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      best[i1] = std::max(best[i1], s);
+      best[i2] = std::max(best[i2], s);
+      ncand++;
+    }
+    int anycand = 0;
+    MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
+    if (!anycand) return false;
+    commflag = 1;
+    if (force->newton_bond) comm->reverse_comm(this);
+    comm->forward_comm(this);
+
+    // pass 2: each atom's pick, the first in rank() order among its near-largest candidates
+    for (int n = 0; n < nbondlist; n++) {
+      double s, rsq;
+      if (!candidate(bondlist[n], s, rsq)) continue;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      if (s >= best[i1] * (1.0 - TIE)) pick(i1, tag[i2]);
+      if (s >= best[i2] * (1.0 - TIE)) pick(i2, tag[i1]);
+    }
+    commflag = 2;
+    if (force->newton_bond) comm->reverse_comm(this);
+    comm->forward_comm(this);  // picks and half-step velocities to the ghosts
+
+    // pass 3: remove the mutual picks and the angles on them, counting what they held
+    double half_dt = 0.5 * update->dt;
+    int nlocal = atom->nlocal;
+    for (int n = 0; n < nbondlist;) {
+      double s, rsq;
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      if (!candidate(bondlist[n], s, rsq) || !mutual(i1, i2)) {
+        n++;
+        continue;
+      }
+      account(bondlist[n], rsq, half_dt, mine);
+      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
+      nbondlist--;
+    }
+    neighbor->nbondlist = nbondlist;
+    for (int i = 0; i < nlocal; i++) {
+      if (!partner[i]) continue;
+      int j = atom->map(partner[i]);
+      if (j >= 0 && partner[j] == tag[i]) forget_bond(i, partner[i]);
+    }
+    if (atom->nangles && force->angle)
+      mine[0] += remove_angles(half_dt, mine[2], [this](int a, int b) { return mutual(a, b); });
+    return true;
   }
 
   // a fixed pseudo-random order of bonds (splitmix64 of the two IDs): tied bonds of a symmetric
@@ -409,9 +591,10 @@ class FixHlpmBreak : public Fix {
     }
   }
 
-  // the angles on a broken bond out of the angle list and the topology; returns their energy
-  // plus half kick (weighted as the angle style weights them), adds their count to counted
-  double remove_angles(double half_dt, double &counted)
+  // the angles on a broken bond (gone(a, b): the bond between local or ghost atoms a and b has
+  // broken) out of the angle list and the topology; returns their energy plus half kick
+  // (weighted as the angle style weights them), adds their count to counted
+  template <class Gone> double remove_angles(double half_dt, double &counted, Gone gone)
   {
     int **al = neighbor->anglelist;
     int nal = neighbor->nanglelist;
@@ -420,7 +603,7 @@ class FixHlpmBreak : public Fix {
     double energy = 0.0;
     for (int n = 0; n < nal;) {
       int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
-      if (!mutual(a1, a2) && !mutual(a2, a3)) {
+      if (!gone(a1, a2) && !gone(a2, a3)) {
         n++;
         continue;
       }
@@ -599,26 +782,31 @@ class FixHlpmSum : public Fix {
 };
 
 // fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q] [convection hA T_gas]: thermal
-// conduction along the bonds
-// (docs/physics.md#thermal-lattice).  Every Nevery steps (end_of_step) each atom of the group
-// advances its temperature, the per-atom property d_T (fix property/atom d_T ghost yes), by one
-// forward-Euler step of dt (s): T += dt sum_j G_t (T_j - T_i) / mC, over its intact bonds of
-// type t (a broken bond conducts nothing); atoms outside the group keep theirs (held).  mC (J/K)
-// is the atoms' heat capacity, G_t (W/K) each bond type's conductance, Q (W) a heat source on each
-// atom of the group (volumetric heating P_d times the atom's volume), hA (W/K) each atom's
-// convection to a gas at T_gas (a face exposed to a fire: h_c times its tributary area).  Q and
-// hA are numbers or per-atom properties d_name (fix property/atom d_name), so that one fix
+// conduction along the bonds (docs/physics.md#thermal-lattice).  At the start of every block of
+// Nevery mechanical steps, i.e. in initial_integrate of steps 1, Nevery+1, 2 Nevery+1, ... (the
+// steps n with (n - 1) % Nevery == 0, n the new step's number), each atom of the group advances
+// its temperature, the per-atom property d_T (fix property/atom d_T ghost yes), by one
+// forward-Euler step of dt (s): T += dt (sum_j G_t (T_j - T_i) + Q + hA (T_gas - T_i)) / mC, over
+// its intact bonds of type t (a broken bond conducts nothing), every term from the temperatures
+// before the step; atoms outside the group keep theirs (held).  The ghosts get the new
+// temperatures at once (forward comm), so that bond_style hlpm/thermal's force pass of that same
+// step and fix hlpm/break's check see them.  mC (J/K) is the atom's heat capacity, G_t (W/K) each
+// bond type's conductance, Q (W) a heat source on each atom of the group (volumetric heating P_d
+// times the atom's volume), hA (W/K) each atom's convection to a gas at T_gas (K; a face exposed
+// to a fire: h_c times its tributary area).  mC, Q and hA are numbers or per-atom properties
+// d_name (fix property/atom d_name; mC then > 0 on every atom of the group), so that one fix
 // carries every flux of a step from the same temperatures (two fixes would split the step).  The
-// reference engine's
-// kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares the two.
+// reference engine's kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares
+// the two.
 class FixHlpmConduct : public Fix {
  public:
   FixHlpmConduct(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   {
-    if (narg < 7) error->all(FLERR, "Illegal fix hlpm/conduct command: fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...]");
+    if (narg < 7) error->all(FLERR, "Illegal fix hlpm/conduct command: fix ID group hlpm/conduct Nevery dt mC|d_mC G1 [G2 ...] [source Q|d_Q] [convection hA|d_hA T_gas]");
     nevery = std::atoi(arg[3]);
     dt = std::atof(arg[4]);
-    mC = std::atof(arg[5]);
+    mC = 0.0;
+    value(arg[5], mC, mC_name);
     source = hA = gas = 0.0;
     for (int k = 6; k < narg; k++) {
       if (std::strcmp(arg[k], "source") == 0 && k + 1 < narg) {
@@ -632,7 +820,8 @@ class FixHlpmConduct : public Fix {
       }
       G.push_back(std::atof(arg[k]));
     }
-    if (nevery <= 0 || dt <= 0.0 || mC <= 0.0) error->all(FLERR, "fix hlpm/conduct: Nevery, dt and mC must be > 0");
+    if (nevery <= 0 || dt <= 0.0 || (mC_name.empty() && mC <= 0.0))
+      error->all(FLERR, "fix hlpm/conduct: Nevery, dt and mC must be > 0");
     if ((int) G.size() != atom->nbondtypes) error->all(FLERR, "fix hlpm/conduct: one conductance per bond type");
     comm_forward = 1;
     comm_reverse = 1;
@@ -642,11 +831,11 @@ class FixHlpmConduct : public Fix {
 
   ~FixHlpmConduct() override { memory->destroy(heat); }
 
-  int setmask() override { return END_OF_STEP; }
+  int setmask() override { return INITIAL_INTEGRATE; }
 
-  void end_of_step() override
+  void initial_integrate(int) override
   {
-    if (update->ntimestep % nevery) return;
+    if ((update->ntimestep - 1) % nevery) return;  // ntimestep: the step now begun
     int flag, cols;
     int index = atom->find_custom("T", flag, cols);
     if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/conduct needs fix property/atom d_T ghost yes");
@@ -669,11 +858,12 @@ class FixHlpmConduct : public Fix {
     }
     if (force->newton_bond) comm->reverse_comm(this);  // the ghosts' shares to their owners
     int *mask = atom->mask;
-    double *Q = per_atom(source_name), *H = per_atom(hA_name);
+    double *Q = per_atom(source_name), *H = per_atom(hA_name), *M = per_atom(mC_name);
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      double q = Q ? Q[i] : source, h = H ? H[i] : hA;
-      T[i] += dt * (heat[i] + q + h * (gas - T[i])) / mC;
+      double q = Q ? Q[i] : source, h = H ? H[i] : hA, c = M ? M[i] : mC;
+      if (c <= 0.0) error->one(FLERR, "fix hlpm/conduct: heat capacity d_{} <= 0 on atom {}", mC_name, atom->tag[i]);
+      T[i] += dt * (heat[i] + q + h * (gas - T[i])) / c;
     }
     comm->forward_comm(this);  // the ghosts follow (bond_style hlpm/thermal reads them)
   }
@@ -702,7 +892,7 @@ class FixHlpmConduct : public Fix {
 
  private:
   double dt, mC, source, hA, gas;
-  std::string source_name, hA_name;  // per-atom properties in place of the numbers
+  std::string source_name, hA_name, mC_name;  // per-atom properties in place of the numbers
 
   static void value(const char *arg, double &number, std::string &name)
   {
@@ -723,9 +913,15 @@ class FixHlpmConduct : public Fix {
   int nmax;
 };
 
-// bond_style hlpm/thermal; bond_coeff t K r0 alpha T_ref: harmonic, E = K (r - r_t)^2, with the
-// rest length following the bond's temperature, r_t = r0 (1 + alpha ((T_i + T_j) / 2 - T_ref)),
-// T the per-atom property d_T (thermal strain, docs/physics.md#thermal-lattice).
+// bond_style hlpm/thermal; bond_coeff t K r0 alpha T_ref [soften N T1 f1 ... TN fN]: harmonic,
+// E = K f(Tbar) (r - r_t)^2, with the rest length following the bond's temperature,
+// r_t = r0 (1 + alpha (Tbar - T_ref)), Tbar = (T_i + T_j) / 2 and T the per-atom property d_T
+// (thermal strain, docs/physics.md#thermal-lattice).  soften: the stiffness's factor against
+// temperature, f piecewise linear in Tbar through the N >= 1 points (T_k, f_k), T_k strictly
+// increasing, f_k >= 0, and constant beyond the first and the last point (f = f_1 for Tbar <= T_1,
+// f_N for Tbar >= T_N); without it f = 1.  The force is -dE/dr at fixed temperatures,
+// F = -2 K f(Tbar) (r - r_t) along the bond (> 0 pushing apart), as single() gives it too; the
+// tables go into restart files with the coefficients.  rest_length() gives fix hlpm/break r_t.
 class BondHlpmThermal : public Bond {
  public:
   BondHlpmThermal(LAMMPS *lmp) : Bond(lmp) {}
@@ -752,8 +948,8 @@ class BondHlpmThermal : public Bond {
       int i1 = bl[n][0], i2 = bl[n][1], t = bl[n][2];
       double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
       double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      double dr = r - rest(t, T[i1], T[i2]);
-      double rk = k[t] * dr;
+      double dr = r - rest_length(t, T[i1], T[i2]);
+      double rk = stiffness(t, T[i1], T[i2]) * dr;
       double fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
       double ebond = eflag ? rk * dr : 0.0;
       if (newton || i1 < nlocal) {
@@ -772,7 +968,19 @@ class BondHlpmThermal : public Bond {
 
   void coeff(int narg, char **arg) override
   {
-    if (narg != 5) error->all(FLERR, "bond_coeff for hlpm/thermal: type K r0 alpha T_ref");
+    const char *usage = "bond_coeff for hlpm/thermal: type K r0 alpha T_ref [soften N T1 f1 ... TN fN]";
+    if (narg != 5 && !(narg >= 9 && std::strcmp(arg[5], "soften") == 0)) error->all(FLERR, usage);
+    std::vector<double> Ts, fs;
+    if (narg > 5) {
+      int npt = std::atoi(arg[6]);
+      if (npt < 1 || narg != 7 + 2 * npt) error->all(FLERR, usage);
+      for (int m = 0; m < npt; m++) {
+        Ts.push_back(std::atof(arg[7 + 2 * m]));
+        fs.push_back(std::atof(arg[8 + 2 * m]));
+        if (fs.back() < 0.0) error->all(FLERR, "bond_coeff for hlpm/thermal: soften factors must be >= 0");
+        if (m > 0 && !(Ts[m] > Ts[m - 1])) error->all(FLERR, "bond_coeff for hlpm/thermal: soften temperatures must increase");
+      }
+    }
     if (!allocated) allocate();
     int lo, hi;
     utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, lo, hi, error);
@@ -781,18 +989,28 @@ class BondHlpmThermal : public Bond {
       r0[t] = std::atof(arg[2]);
       alpha[t] = std::atof(arg[3]);
       tref[t] = std::atof(arg[4]);
+      softT[t] = Ts;
+      softf[t] = fs;
       setflag[t] = 1;
     }
   }
 
   double equilibrium_distance(int t) override { return r0[t]; }
 
+  // coefficients, then per type the table's point count (int) and its T_k and f_k
   void write_restart(FILE *fp) override
   {
-    std::fwrite(&k[1], sizeof(double), atom->nbondtypes, fp);
-    std::fwrite(&r0[1], sizeof(double), atom->nbondtypes, fp);
-    std::fwrite(&alpha[1], sizeof(double), atom->nbondtypes, fp);
-    std::fwrite(&tref[1], sizeof(double), atom->nbondtypes, fp);
+    int n = atom->nbondtypes;
+    std::fwrite(&k[1], sizeof(double), n, fp);
+    std::fwrite(&r0[1], sizeof(double), n, fp);
+    std::fwrite(&alpha[1], sizeof(double), n, fp);
+    std::fwrite(&tref[1], sizeof(double), n, fp);
+    for (int t = 1; t <= n; t++) {
+      int npt = (int) softT[t].size();
+      std::fwrite(&npt, sizeof(int), 1, fp);
+      std::fwrite(softT[t].data(), sizeof(double), npt, fp);
+      std::fwrite(softf[t].data(), sizeof(double), npt, fp);
+    }
   }
 
   void read_restart(FILE *fp) override
@@ -809,21 +1027,58 @@ class BondHlpmThermal : public Bond {
     MPI_Bcast(&r0[1], n, MPI_DOUBLE, 0, world);
     MPI_Bcast(&alpha[1], n, MPI_DOUBLE, 0, world);
     MPI_Bcast(&tref[1], n, MPI_DOUBLE, 0, world);
-    for (int t = 1; t <= n; t++) setflag[t] = 1;
+    for (int t = 1; t <= n; t++) {
+      int npt = 0;
+      if (comm->me == 0) utils::sfread(FLERR, &npt, sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&npt, 1, MPI_INT, 0, world);
+      softT[t].resize(npt);
+      softf[t].resize(npt);
+      if (npt && comm->me == 0) {
+        utils::sfread(FLERR, softT[t].data(), sizeof(double), npt, fp, nullptr, error);
+        utils::sfread(FLERR, softf[t].data(), sizeof(double), npt, fp, nullptr, error);
+      }
+      if (npt) {
+        MPI_Bcast(softT[t].data(), npt, MPI_DOUBLE, 0, world);
+        MPI_Bcast(softf[t].data(), npt, MPI_DOUBLE, 0, world);
+      }
+      setflag[t] = 1;
+    }
   }
 
   double single(int t, double rsq, int i, int j, double &fforce) override
   {
     double *T = temperatures();
     double r = std::sqrt(rsq);
-    double dr = r - rest(t, T[i], T[j]);
-    double rk = k[t] * dr;
+    double dr = r - rest_length(t, T[i], T[j]);
+    double rk = stiffness(t, T[i], T[j]) * dr;
     fforce = r > 0.0 ? -2.0 * rk / r : 0.0;
     return rk * dr;
   }
 
+  // r_t of a bond of type t between atoms at temperatures Ti and Tj (K): r0 (1 + alpha (Tbar - T_ref))
+  double rest_length(int t, double Ti, double Tj) const
+  {
+    return r0[t] * (1.0 + alpha[t] * (0.5 * (Ti + Tj) - tref[t]));
+  }
+
+  // K f(Tbar) of a bond of type t between atoms at temperatures Ti and Tj (energy / distance^2)
+  double stiffness(int t, double Ti, double Tj) const { return k[t] * soften(t, 0.5 * (Ti + Tj)); }
+
+  // f(Tbar): 1 without a table, else piecewise linear through its points, clamped at both ends
+  double soften(int t, double Tbar) const
+  {
+    const std::vector<double> &Ts = softT[t], &fs = softf[t];
+    if (Ts.empty()) return 1.0;
+    if (Tbar <= Ts.front()) return fs.front();
+    if (Tbar >= Ts.back()) return fs.back();
+    size_t m = std::upper_bound(Ts.begin(), Ts.end(), Tbar) - Ts.begin();  // Ts[m-1] <= Tbar < Ts[m]
+    double w = (Tbar - Ts[m - 1]) / (Ts[m] - Ts[m - 1]);
+    return fs[m - 1] + w * (fs[m] - fs[m - 1]);
+  }
+
  private:
   double *k = nullptr, *r0 = nullptr, *alpha = nullptr, *tref = nullptr;
+  std::vector<std::vector<double>> softT, softf;  // per type: the soften table's T_k and f_k
 
   void allocate()
   {
@@ -835,9 +1090,9 @@ class BondHlpmThermal : public Bond {
     memory->create(tref, n, "hlpm/thermal:tref");
     memory->create(setflag, n, "hlpm/thermal:setflag");
     for (int t = 0; t < n; t++) setflag[t] = 0;
+    softT.assign(n, std::vector<double>());
+    softf.assign(n, std::vector<double>());
   }
-
-  double rest(int t, double Ti, double Tj) const { return r0[t] * (1.0 + alpha[t] * (0.5 * (Ti + Tj) - tref[t])); }
 
   double *temperatures()
   {
@@ -847,6 +1102,18 @@ class BondHlpmThermal : public Bond {
     return atom->dvector[index];
   }
 };
+
+// fix hlpm/break's uses of bond_style hlpm/thermal (which has to be complete here)
+void FixHlpmBreak::init()
+{
+  thermal = dynamic_cast<BondHlpmThermal *>(force->bond);  // hybrid sub-styles: not found, r^2 it is
+}
+
+double FixHlpmBreak::mechanical(int i1, int i2) const
+{
+  double ratio = thermal->equilibrium_distance(btype) / thermal->rest_length(btype, T[i1], T[i2]);
+  return ratio * ratio;
+}
 
 }    // namespace
 
