@@ -80,6 +80,8 @@ def estimate(case, particles=None, steps=None, dt=None):
         proto = case.protocol
         dt = proto.dt if proto.dt is not None else proto.dt_safety * potentials.stable_dt(omega)
         steps = proto.n_steps if proto.n_steps is not None else int(math.ceil(proto.duration / dt - 1e-9))
+        if case.thermal is not None:
+            steps = _thermal_steps(case)
     n = _cells(case) if particles is None else particles
     out = case.outputs
     frames = steps // out.dump_every + 2
@@ -87,6 +89,17 @@ def estimate(case, particles=None, steps=None, dt=None):
                                        if case.interaction.breaking else 0)
     series = (steps // out.series_every + 1) * 40 * SERIES_VALUE_BYTES
     return Estimate(n, steps, dt, n * BYTES_PER_PARTICLE, frames * per_frame + series)
+
+
+def _thermal_steps(case):
+    """Mechanical steps of a thermal case: relax_steps per thermal step, the thermal step at most
+    dt_safety r0^2 / (3 D) (the triangular lattice's explicit limit, below the chain's and the cubic
+    one's), D = kappa / (rho C) the most diffusive phase's."""
+    th = case.thermal
+    pairs = [(case.material.material(), th)] + [(p.material.material(), p.thermal) for p in case.phases]
+    D = max(h.kappa / (m.rho * h.C) for m, h in pairs)
+    dt = th.dt if th.dt is not None else th.dt_safety * case.lattice.r0 ** 2 / (3.0 * D)
+    return int(math.ceil(case.protocol.duration / dt - 1e-9)) * th.relax_steps
 
 
 def _available_memory():

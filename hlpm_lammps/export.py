@@ -44,7 +44,8 @@ def _run(rundir):
 
 
 def _frames(rundir):
-    """[(step, box (3, 2), x (n, 3), v (n, 3), fd (n,), type (n,))] of dump.lammpstrj, float64 as written.
+    """[(step, box (3, 2), x (n, 3), v (n, 3), fd (n,), type (n,), T (n,) K or None)] of
+    dump.lammpstrj, float64 as written (T: a thermal run's d_T).
 
     Our parser, not ase.io's lammps-dump-text reader: that one converts lengths to Angstrom and
     keeps velocities only as momenta with masses guessed from the type as a chemical element, and
@@ -57,7 +58,7 @@ def _frames(rundir):
         x = np.column_stack([c["x"], c["y"], c["z"]])
         v = np.column_stack([c["vx"], c["vy"], c["vz"]])
         fd = c["v_fd"] if "v_fd" in c else np.full(len(x), np.nan)
-        out.append((step, box, x, v, fd, c["type"].astype(int)))
+        out.append((step, box, x, v, fd, c["type"].astype(int), c.get("d_T")))
     if not out:
         raise NotARun(f"{rundir}: dump.lammpstrj holds no frame")
     return out
@@ -85,7 +86,7 @@ def to_atoms(rundir):
       Angstrom/(Angstrom sqrt(u/eV))), ``fracture_density`` (the dump's ``v_fd``), ``type`` (LAMMPS
       atom type: 1 lattice, 2.. the rigid impactor then supports), ``body`` (the specimen body's index in
       model.json's bodies; -1 the impactor, -2 a support, as results.h5's final/body), ``rigid`` (bool, True for those),
-      ``id`` (LAMMPS atom id).
+      ``id`` (LAMMPS atom id), and in a thermal run ``temperature_K`` (the dump's ``d_T``).
     - info: ``step``, ``time_s`` (step x model.json dt_s), ``units``, ``box_lo_m`` (the dump's
       shrink-wrapped box corner; ``cell`` is the box's edge lengths).
     - ``pbc``: as the deck's ``boundary``: (False, False, True) in 2D (LAMMPS' 2D z is periodic,
@@ -98,7 +99,7 @@ def to_atoms(rundir):
     atype, body = _identity(rundir, info)
     pbc = (False, False, info["dimension"] == 2)
     frames = []
-    for step, box, x, v, fd, dtype in _frames(rundir):
+    for step, box, x, v, fd, dtype, T in _frames(rundir):
         if len(x) != len(atype) or not np.array_equal(dtype, atype):
             raise CaseError(f"{rundir}: dump.lammpstrj step {step} does not hold the atoms of data.lmp")
         a = ase.Atoms(numbers=np.zeros(len(x), int), positions=x, cell=np.diag(box[:, 1] - box[:, 0]), pbc=pbc)
@@ -108,6 +109,8 @@ def to_atoms(rundir):
         a.new_array("body", body.copy())
         a.new_array("rigid", body < 0)
         a.new_array("id", np.arange(1, len(x) + 1))
+        if T is not None:
+            a.new_array("temperature_K", np.asarray(T, float))
         a.info.update(step=int(step), time_s=step * dt, units=UNITS, box_lo_m=box[:, 0].copy())
         frames.append(a)
     return frames
@@ -180,7 +183,8 @@ def universe(rundir):
     ``types`` as strings ("1" lattice, "2".. rigid), masses (kg) and the bonds (and angles) of
     data.lmp, i.e. the intact lattice at step 0 (bonds.dump lists the bonds intact per frame).
     ``u.trajectory.fracture_density`` is the dump's ``v_fd`` as an (n_frames, n_atoms) array and
-    ``u.trajectory.steps`` the frames' time steps (both on this reader only, not on copies).
+    ``u.trajectory.steps`` the frames' time steps (both on this reader only, not on copies); a
+    thermal run adds ``u.trajectory.temperature_K`` (n_frames, n_atoms).
     """
     import MDAnalysis as mda
 
@@ -198,4 +202,6 @@ def universe(rundir):
                step_times=steps * dt_ps)
     u.trajectory.fracture_density = np.stack([f[4] for f in frames])
     u.trajectory.steps = steps
+    if frames[0][6] is not None:  # a thermal run: d_T, K
+        u.trajectory.temperature_K = np.stack([f[6] for f in frames])
     return u

@@ -237,6 +237,12 @@ class ForceField:
         for kernel in (self.bonds, self.angles, self.contact):
             if kernel is not None:
                 kernel.n = self.n  # forces on every particle, the impactor included
+        self.thermal = None  # thermal.ThermalBonds: rest lengths and stiffnesses from temperatures
+        if getattr(model, "thermal", None) is not None:  # a Model's; a bare Structure has no temperatures
+            from .thermal import ThermalBonds
+
+            self.thermal = ThermalBonds(self.bonds, model.thermal)
+        self.n_burned_bonds = 0
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
         self.released_driver = 0.0  # J: the part of it removed by the compression and angle checks
 
@@ -269,16 +275,27 @@ class ForceField:
         broken = []
         b = self.bonds
         rsq = b.rsq(x)
+        th = self.thermal
         for t, bt in enumerate(b.types):
+            if th is not None and th.th.burns:  # fix hlpm/break's burn: every bond of a burned particle first
+                hot = th.burning(np.flatnonzero(b.btype == t))
+                if hot.size:
+                    pairs, energy, keep = self._break(x, hot, v, half_dt)
+                    th.expose(pairs)
+                    broken.append(pairs)
+                    self.released += energy
+                    self.n_burned_bonds += len(pairs)
+                    rsq = rsq[keep]
             if bt.r_break is None:
                 continue
-            cand = np.flatnonzero((b.btype == t) & (rsq > bt.r_break * bt.r_break))
+            stretch = rsq if th is None else th.stretch(rsq)
+            cand = np.flatnonzero((b.btype == t) & (stretch > bt.r_break * bt.r_break))
             if cand.size == 0:
                 continue
             if bt.quartic is not None:  # bond_style quartic: every bond past Rc, in its force pass
                 chosen = cand
             else:
-                chosen = cand[mutual_picks(b.i[cand], b.j[cand], rsq[cand], self.n)]
+                chosen = cand[mutual_picks(b.i[cand], b.j[cand], stretch[cand], self.n)]
             if chosen.size:
                 pairs, energy, keep = self._break(x, chosen, v, half_dt)
                 broken.append(pairs)
@@ -295,6 +312,8 @@ class ForceField:
         if v is not None:
             energy += half_dt * b.power_of(x, v, index)
         keep = b.remove(index)
+        if self.thermal is not None:
+            self.thermal.kept(keep)
         energy += self.angles.remove_with_bonds(pairs, x, v, half_dt)
         if self.contact is not None:
             self.contact.invalidate()

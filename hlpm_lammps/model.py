@@ -105,6 +105,7 @@ class Model(Structure):
     angle_limits: tuple | None = None  # (theta_c, theta_t) rad: an angle outside them loses its term
     units: DeckUnits = DeckUnits()
     info: dict = field(default_factory=dict)
+    thermal: object = None  # thermal_model.ThermalModel, or None (no temperatures)
 
     @property
     def deck_length(self):
@@ -181,26 +182,33 @@ def build_model(case):
     mass = potentials.particle_mass(material, spec)
     positions, body, bonds, bond_type, angles = _specimen(case, law)
     angle_type, angle_types = _angle_types(case, law, positions, angles)
+    bond_types, laws, thermal = law.bond_types, (law,), None
+    if case.thermal is not None:  # phases mixed per bond, staggered heat steps (thermal_model.py)
+        from .thermal_model import build_thermal
+
+        thermal, bond_types, bond_type, laws = build_thermal(case, law, positions, bonds, bond_type, mass)
     k = law.ks[0]
     impactor = None if case.impactor is None else make_impactor(case.impactor, k, spec.r0, positions)
     structure = Structure(kind=spec.kind, dimension=spec.dimension, r0=spec.r0, thickness=spec.thickness,
                           area=spec.area, positions=positions, mass=mass,
-                          body=body, bonds=bonds, bond_type=bond_type, bond_types=law.bond_types, angles=angles,
+                          body=body, bonds=bonds, bond_type=bond_type, bond_types=bond_types, angles=angles,
                           angle_type=angle_type, angle_types=angle_types,
                           contact=ContactLaw(inter.contact_stiffness * k, spec.r0) if inter.contact else None,
                           impactor=impactor, supports=make_supports(case.supports, k, spec.r0, mass))
-    omega = with_rigid_stiffness(law.omega_max(mass, structure), mass, impactor, structure.supports)
+    omega = with_rigid_stiffness(max(ph.omega_max(mass, structure) for ph in laws), mass, impactor, structure.supports)
     if impactor is not None and case.impactor.contact == "no_slip":
         impactor = dataclasses.replace(impactor, gamma_t=case.impactor.no_slip_damping * mass * omega)
     dt, dt_stable, n_steps = _time_step(case, omega, mass, impactor)
+    if thermal is not None:  # protocol.duration is the heating time: relax_steps per thermal step
+        n_steps = thermal.n_thermal * thermal.relax_steps
     probes = resolve_probes(case, positions, cKDTree(positions))
     if impactor is not None:
         probes = probes + [deflection_probe(positions, impactor, spec.r0)]
     return Model(**{**structure.__dict__, "impactor": impactor},
                  name=case.name, case=case, law=law, loads=resolve_loads(case, positions, body), probes=probes,
                  dt=dt, dt_stable=dt_stable, omega_max=omega, n_steps=n_steps, wave_speed=law.wave_speed(mass),
-                 breaking=inter.breaking, break_every=inter.break_every, series_every=case.outputs.series_every,
+                 breaking=inter.breaking, break_every=inter.break_every, series_every=case.outputs.series_every if thermal is None else thermal.relax_steps,
                  dump_every=case.outputs.dump_every, thermo_every=case.outputs.thermo_every,
                  bodies=tuple(b.name for b in case.bodies),
                  angle_limits=None if inter.angle_limits is None else tuple(math.radians(a) for a in inter.angle_limits),
-                 units=DeckUnits(law.deck_length), info=law.info(mass, eps))
+                 units=DeckUnits(law.deck_length), info=law.info(mass, eps), thermal=thermal)

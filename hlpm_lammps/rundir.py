@@ -107,6 +107,7 @@ def prepare(outdir, model, overwrite=False):
             p.unlink()
     atomic_write_text(outdir / "case.toml", text)
     atomic_write_json(outdir / "model.json", model_info(model))
+    write_thermal_arrays(outdir, model)
     return outdir
 
 
@@ -188,4 +189,37 @@ def model_info(model):
         ],
         "probes": _probes_info(model),
         "loads": _loads_info(model),
+        "thermal": _thermal_info(model),
     }
+
+
+THERMAL_ARRAYS = "thermal.npz"  # a thermal model's per-particle phase, grain-boundary flag, burning temperature
+
+
+def _thermal_info(model):
+    th = model.thermal
+    if th is None:
+        return None
+    return {"dt_thermal_s": th.dt, "dt_thermal_stable_s": th.dt_stable, "relax_steps": th.relax_steps,
+            "n_thermal": th.n_thermal, "T0_K": th.T_ref, "phases": list(th.phases), "gamma_kg_s": th.gamma,
+            "failure_force_N": min((bt.k * (bt.r_break - bt.r0) for bt in model.bond_types if bt.r_break is not None),
+                                   default=None),
+            "bond_type_phases": [list(p) for p in th.type_phases], "alpha_per_K": list(th.alpha),
+            "bond_r0_m": [bt.r0 for bt in model.bond_types], "soften": [list(map(list, t)) for t in th.soften],
+            "first_circle_m": _first_circle(model.case),
+            "cell_volume_m3": model.mass / model.case.material.rho,
+            "arrays": THERMAL_ARRAYS}
+
+
+def _first_circle(case):
+    """[x, y, radius] (m) of the first phase's first circle (the centre of a radial profile), or None."""
+    for phase in case.phases:
+        if phase.circles:
+            return list(phase.circles[0])
+    return None
+
+
+def write_thermal_arrays(outdir, model):
+    th = model.thermal
+    if th is not None:
+        np.savez(Path(outdir) / THERMAL_ARRAYS, phase=th.phase, grain_boundary=th.grain_boundary, T_burn=th.T_burn)

@@ -52,10 +52,12 @@ def laplacian(n, pairs, g):
     return (off + diag).tocsr()
 
 
-def stable_dt(n, pairs, g, heat_capacity):
-    """The forward-Euler limit 2 / lambda_max of (1 / m C) L (s), found numerically."""
+def stable_dt(n, pairs, g, heat_capacity, sink=None):
+    """The forward-Euler limit 2 / lambda_max of (1 / m C) (L + diag(sink)) (s), found
+    numerically; sink: each particle's convection hA (W/K), which adds to its diagonal."""
     s = sp.diags(1.0 / np.sqrt(heat_capacity))
-    S = s @ laplacian(n, pairs, g) @ s  # symmetric, with the eigenvalues of (1 / m C) L
+    L = laplacian(n, pairs, g) + (0 if sink is None else sp.diags(np.asarray(sink, float)))
+    S = s @ L @ s  # symmetric, with the eigenvalues of (1 / m C) L
     # a fixed start vector (eigsh's default is random), and not the constant one, L's null vector
     v0 = np.cos(1.7 * np.arange(n)) + 0.1
     lam = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=1e-10, v0=v0)[0]
@@ -102,3 +104,71 @@ def expanded_rest_lengths(r0, alpha, T, pairs, T_ref):
     value.  Isotropic expansion leaves the angles' rest angles as they are."""
     dT = 0.5 * (T[pairs[:, 0]] + T[pairs[:, 1]]) - T_ref
     return np.asarray(r0, float) * (1.0 + np.asarray(alpha, float) * dT)
+
+
+def soften_factor(table, T):
+    """E(T)/E of a bond type's table ((T K, factor), ...) at bond temperatures T: linear between
+    the points, constant beyond them (bond_style hlpm/thermal's soften rule); 1 without a table."""
+    if not table:
+        return np.ones_like(T)
+    return np.interp(T, [r[0] for r in table], [r[1] for r in table])
+
+
+class ThermalBonds:
+    """The bonds' thermal state for the reference force field (forces.BondForces with thermal
+    strain, E(T) and burning): each bond's rest length r0 (1 + alpha (Tbar - T_ref)) and stiffness
+    K f(Tbar), Tbar the mean of its ends' temperatures, as bond_style hlpm/thermal computes them;
+    the breaking check measures the mechanical stretch, r^2 / (r_t / r0)^2 against r_break^2."""
+
+    def __init__(self, bonds, thermal):
+        self.bonds, self.th = bonds, thermal
+        self.K0 = bonds.K.copy()
+        self.base_r0 = bonds.r0.copy()
+        self.T = thermal.T0.copy()
+        self.hA = thermal.hA.copy()  # W/K, the convection; a burned neighbour exposes a particle (expose)
+        self.update(self.T)
+
+    def update(self, T):
+        """Rest lengths and stiffnesses of the intact bonds at temperatures T (K, per particle)."""
+        b, th = self.bonds, self.th
+        self.T = T
+        Tbar = 0.5 * (T[b.i] + T[b.j])
+        alpha = np.asarray(th.alpha)[b.btype]
+        b.r0 = self.base_r0 * (1.0 + alpha * (Tbar - th.T_ref))
+        f = np.ones(len(b.pairs))
+        for t, table in enumerate(th.soften):
+            if table:
+                sel = b.btype == t
+                f[sel] = soften_factor(table, Tbar[sel])
+        b.K = self.K0 * f
+
+    def kept(self, keep):
+        """The bonds ``keep`` (a mask) stayed: drop the others' base values."""
+        self.K0, self.base_r0 = self.K0[keep], self.base_r0[keep]
+
+    def stretch(self, rsq):
+        """The breaking check's measure of each bond: r^2 over its thermal scale (r_t / r0)^2."""
+        scale = self.bonds.r0 / self.base_r0
+        return rsq / (scale * scale)
+
+    def burning(self, index):
+        """Of the bonds ``index``, those with an end at or past its burning temperature."""
+        b, th = self.bonds, self.th
+        i, j = b.i[index], b.j[index]
+        Tb = th.T_burn
+        hot = lambda p: (Tb[p] > 0) & (self.T[p] >= Tb[p])  # noqa: E731
+        return index[hot(i) | hot(j)]
+
+    def burned(self):
+        """Particles at or past their burning temperature."""
+        return (self.th.T_burn > 0) & (self.T >= self.th.T_burn)
+
+    def expose(self, pairs):
+        """Bonds ``pairs`` broke by burning: each end that has not burned, and whose burning partner
+        faced the fire (hA > 0), now faces it too, its convection at least hA_exposed (fix
+        hlpm/break's expose); a particle burning behind an intact shield exposes nothing."""
+        burned = self.burned()
+        a, b = pairs[:, 0], pairs[:, 1]
+        ends = np.concatenate([a[~burned[a] & burned[b] & (self.hA[b] > 0)],
+                               b[~burned[b] & burned[a] & (self.hA[a] > 0)]])
+        self.hA[ends] = np.maximum(self.hA[ends], self.th.hA_exposed[ends])

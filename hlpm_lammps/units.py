@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 # power of the length unit in each dimension the package writes to or reads from a deck
 POWERS = {"1": 0, "length": 1, "velocity": 1, "force": 1, "energy": 2, "stiffness": 0, "energy/length^4": -2,
-          "time": 0, "mass": 0, "count": 0, "damping": 0}
+          "time": 0, "mass": 0, "count": 0, "damping": 0,
+          "temperature": 0}
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,11 @@ therefore separates the two:
   spring constant, a missed force, another break) is orders of magnitude above the twin's from the
   first frames on.
 
-``ok``: the breaks agree up to the horizon, and there is no horizon or the difference past it is
-round-off's (within CHAOS_FACTOR of the twin's).
+- **temperatures** (thermal runs): max |T_ref - T_lammps| over the largest rise, up to the
+  horizon, within :data:`TEMPERATURE_LIMIT`.
+
+``ok``: the breaks agree up to the horizon, the temperatures agree (thermal runs), and there is
+no horizon or the difference past it is round-off's (within CHAOS_FACTOR of the twin's).
 """
 
 import json
@@ -40,6 +43,9 @@ from .io.dump import iter_dump
 DISPLACEMENT_LIMIT = 1e-8
 # max |f_a - f_b| / max |f_a| over the forces at step 0 (loads applied, constraints zeroed)
 FORCE_LIMIT = 1e-9
+# thermal runs: max |T_a - T_b| / the largest temperature rise, up to the horizon (the same
+# forward-Euler sums in another order)
+TEMPERATURE_LIMIT = 1e-10
 TWIN_DISPLACEMENT = 1e-12  # the round-off twin's initial random displacement, in r0
 CHAOS_FACTOR = 100.0  # past the horizon: engines' difference <= this x the twin's (each >= the limit)
 BODY_BONDS = 0.5  # the bonded body: particles with fracture density <= this in both runs
@@ -59,19 +65,30 @@ def force_diff_rel(f_a, f_b):
 
 
 def _frames(rundir, n):
-    """(steps, positions (frames, n, 3), fracture density (frames, n)) of a run's specimen."""
-    steps, xs, fds = [], [], []
+    """(steps, positions (frames, n, 3), fracture density (frames, n), temperatures (frames, n) K
+    or None) of a run's specimen."""
+    steps, xs, fds, Ts = [], [], [], []
     for step, _, col in iter_dump(Path(rundir) / "dump.lammpstrj"):
         steps.append(step)
         xs.append(np.column_stack([col["x"], col["y"], col["z"]])[:n])
         fds.append(col["v_fd"][:n])
-    return np.array(steps), np.array(xs), np.array(fds)
+        if "d_T" in col:
+            Ts.append(col["d_T"][:n])
+    return np.array(steps), np.array(xs), np.array(fds), (np.array(Ts) if Ts else None)
+
+
+def temperature_differences(frames_a, frames_b, T0):
+    """Per common dump frame: (steps, max |T_a - T_b| / max |T_a - T0|) of two thermal runs."""
+    common, ia, ib = np.intersect1d(frames_a[0], frames_b[0], return_indices=True)
+    T_a, T_b = frames_a[3][ia], frames_b[3][ib]
+    scale = float(np.max(np.abs(T_a - T0))) or 1.0
+    return common, np.max(np.abs(T_a - T_b), axis=1) / scale
 
 
 def frame_differences(frames_a, frames_b):
     """Per common dump frame of two runs' :func:`_frames`: (steps, whole-field difference,
     bonded-body difference), both relative to the largest specimen displacement of run a."""
-    (s_a, x_a, fd_a), (s_b, x_b, fd_b) = frames_a, frames_b
+    (s_a, x_a, fd_a, _), (s_b, x_b, fd_b, _) = frames_a, frames_b
     common, ia, ib = np.intersect1d(s_a, s_b, return_indices=True)
     x_a, x_b, fd_a, fd_b = x_a[ia], x_b[ib], fd_a[ia], fd_b[ib]
     scale = float(np.max(np.abs(x_a - x_a[:1]))) or 1.0
@@ -97,8 +114,8 @@ def compare_rundirs(dirs):
     a, b = (Path(dirs[k]) for k in labels[:2])
     info = json.loads((a / "model.json").read_text())
     n, dt = info["n_particles"], info["dt_s"]
-    frames_b = _frames(b, n)  # read once: compared with the baseline and with the twin
-    steps, whole, body = frame_differences(_frames(a, n), frames_b)
+    frames_a, frames_b = _frames(a, n), _frames(b, n)  # read once: b is compared with a and with the twin
+    steps, whole, body = frame_differences(frames_a, frames_b)
     horizon, body_horizon = _horizon(steps, whole), _horizon(steps, body)
     br_a, br_b = _breaks(a), _breaks(b)
     upto = np.inf if horizon is None else max([s for s in steps if s < horizon], default=-1)
@@ -121,6 +138,13 @@ def compare_rundirs(dirs):
         "chaos_ratio_max": None,
         "metrics": {k: summaries[k]["metrics"] for k in labels[:2]},
     }
+    temperatures_agree = True
+    if frames_a[3] is not None:  # thermal: the temperatures agree up to the horizon (breaks cut conduction)
+        t_steps, t_diff = temperature_differences(frames_a, frames_b, info["thermal"]["T0_K"])
+        before = t_diff[t_steps <= upto]
+        out["temperature_diff_rel"] = float(before.max()) if before.size else 0.0
+        out["temperature_limit"] = TEMPERATURE_LIMIT
+        temperatures_agree = out["temperature_diff_rel"] <= TEMPERATURE_LIMIT
     chaotic = horizon is None
     if len(labels) > 2:
         t_steps, t_whole, _ = frame_differences(frames_b, _frames(dirs[labels[2]], n))
@@ -133,7 +157,7 @@ def compare_rundirs(dirs):
             out["chaos_ratio_max"] = float(ratio.max())
             chaotic = bool(ratio.max() <= CHAOS_FACTOR)
     out["chaos_factor"] = CHAOS_FACTOR
-    out["ok"] = bool(out["breaks_identical_to_horizon"] and chaotic)
+    out["ok"] = bool(out["breaks_identical_to_horizon"] and chaotic and temperatures_agree)
     return out
 
 
@@ -180,6 +204,9 @@ def report_lines(out):
         f"identical breaks (step and ids) up to the horizon: {out['breaks_identical_to_horizon']}, "
         f"over the whole run: {out['broken_sets_identical']}",
     ]
+    if "temperature_diff_rel" in out:
+        lines.append(f"max |T_ref - T_lammps| / largest rise, up to the horizon = {out['temperature_diff_rel']:.3e} "
+                     f"(limit {TEMPERATURE_LIMIT:g})")
     if h is not None and out["chaos_ratio_max"] is not None:
         lines.append(f"past the horizon the difference is {out['chaos_ratio_max']:.3g} x at most the round-off twin's "
                      f"(limit {CHAOS_FACTOR:g}): {'round-off grown by chaos' if out['chaos_ratio_max'] <= CHAOS_FACTOR else 'a real difference'}")

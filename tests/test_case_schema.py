@@ -16,7 +16,8 @@ from conftest import case, case_path, hlpm_env
 
 DATA = Path(__file__).parent / "data"
 REF = json.loads((DATA / "resolved_1985bf0.json").read_text())
-CASES = sorted(p.stem for p in (Path(__file__).parents[1] / "cases").glob("*.toml"))
+SHIPPED = sorted(p.stem for p in (Path(__file__).parents[1] / "cases").glob("*.toml"))
+CASES = [c for c in SHIPPED if c in REF["cases"]]  # the cases 1985bf0 shipped; the thermal ones came later
 OLD = DATA / "cases_1985bf0"  # the case files as 1985bf0 shipped them (the shipped ones have had comments edited since)
 
 
@@ -30,7 +31,9 @@ def _json(d):
 
 
 def test_reference_covers_every_shipped_case():
+    """Every case 1985bf0 shipped is still shipped; every case added since is a thermal one."""
     assert sorted(REF["cases"]) == CASES
+    assert all(case(c).thermal is not None for c in set(SHIPPED) - set(CASES))
 
 
 @pytest.mark.parametrize("name", CASES)

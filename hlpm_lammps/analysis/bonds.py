@@ -40,16 +40,25 @@ def broken_bond_log(rundir):
     return np.array(log, np.int64).reshape(-1, 3)
 
 
-def broken_by_type(rundir, n_types):
-    """Bonds of each type (0-based) broken by the end of a LAMMPS run: the broken pairs of
-    broken_bond_log looked up in data.lmp's Bonds section."""
+def data_bonds(rundir):
+    """(types 1-based (m,), pairs of ids (m, 2), id1 < id2) of data.lmp's Bonds section."""
     text = (rundir / "data.lmp").read_text()
     block = text.split("\nBonds\n", 1)[1].strip().split("\n\n", 1)[0]
     bonds = np.array(block.split(), np.int64).reshape(-1, 4)  # id type a b
-    pairs = np.sort(bonds[:, 2:], axis=1)
+    return bonds[:, 1], np.sort(bonds[:, 2:], axis=1)
+
+
+def broken_index(pairs, log):
+    """Indices into ``pairs`` (ids, id1 < id2) of the broken bonds of a broken_bond_log."""
     base = int(pairs.max()) + 1
     key = pairs[:, 0] * base + pairs[:, 1]
     order = np.argsort(key)
-    log = broken_bond_log(rundir)
-    at = order[np.searchsorted(key[order], log[:, 1] * base + log[:, 2])]
-    return np.bincount(bonds[at, 1] - 1, minlength=n_types)
+    return order[np.searchsorted(key[order], log[:, 1] * base + log[:, 2])]
+
+
+def broken_by_type(rundir, n_types):
+    """Bonds of each type (0-based) broken by the end of a LAMMPS run: the broken pairs of
+    broken_bond_log looked up in data.lmp's Bonds section."""
+    types, pairs = data_bonds(rundir)
+    at = broken_index(pairs, broken_bond_log(rundir))
+    return np.bincount(types[at] - 1, minlength=n_types)

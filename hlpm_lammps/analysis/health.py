@@ -12,6 +12,8 @@ them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
   a fixed or velocity load (its normal component constrained; a velocity load's face moves with
   it) behind its held particles (within r0/2 of one across the face), nor deeper than r0/2 inside
   a round rigid body (impactor nose, support) past its contact zone;
+- ``relaxation`` (thermal runs, in place of ``energy_balance``): the lattice has relaxed at the
+  end of each thermal step whose relaxation broke nothing (analysis/thermal.py);
 - ``interpenetration`` (post-fracture contact on): no two specimen particles closer than
   MIN_GAP x r0 in the last frame.
 """
@@ -107,9 +109,9 @@ def scan_dump(rundir, info):
     return DumpScan(fastest, crossed, last)
 
 
-def health(rundir, info, case, energy, scan=None):
+def health(rundir, info, case, energy, scan=None, series=None):
     """The health block of summary.json for a finished run directory (scan: its scan_dump, when
-    the caller has one)."""
+    the caller has one; series: its series.dat, needed for a thermal run's relaxation check)."""
     n, r0 = info["n_particles"], info["r0_m"]
     scan = scan or scan_dump(rundir, info)
     fastest, crossed = scan.fastest, scan.crossed
@@ -123,6 +125,14 @@ def health(rundir, info, case, energy, scan=None):
         "walls_crossed": _check(crossed, 0, crossed == 0, "particles",
                                 f"most specimen particles in one frame beyond a held face or inside a rigid body by > {WALL_SLACK} r0"),
     }
+    if info.get("thermal") and series is not None:
+        # thermal strain and the relaxation's damping do work the series does not count: the
+        # quasi-static check stands in for the energy balance (analysis/thermal.py)
+        from .thermal import relaxation_check
+
+        del checks["energy_balance"]
+        value, bound, what = relaxation_check(series, info)
+        checks["relaxation"] = _check(value, bound, value <= bound, "1", what)
     if case.get("interaction", {}).get("contact") and scan.last is not None:
         cols = scan.last[2]
         gap = _closest_pair(np.column_stack([cols["x"], cols["y"], cols["z"]])[:n], r0)

@@ -69,16 +69,20 @@ def draw(rundir, out, summary, info, case):
     """Every picture the run supports, into folder out; returns their paths."""
     from .fracture import fracture_image
     from .impact import impact_plots
+    from .run import when
 
     out.mkdir(parents=True, exist_ok=True)
     name, r0, paths = summary["case"], info["r0_m"], []
     frame = last_frame(rundir / "dump.lammpstrj")
     if frame is not None and info.get("breaking"):
-        t = frame[0] * info["dt_s"] * 1e6
         depth = summary["metrics"].get("spall_depth_m")
         lines = [_spall_line(rundir, info, case, depth)] if depth is not None else []
         paths.append(out / "fracture_density.png")
-        fracture_image(paths[-1], frame, f"{name}: fracture density at t = {t:.1f} us", r0, lines)
+        fracture_image(paths[-1], frame, f"{name}: fracture density {when(frame[0], info)}", r0, lines)
+    if frame is not None and info.get("thermal"):
+        from .thermal import thermal_images
+
+        paths += thermal_images(rundir, out, info, frame)
     if (rundir / "results.h5").exists():
         paths.append(out / "energy.png")
         energy_plot(paths[-1], rundir, f"{name}: energy balance")

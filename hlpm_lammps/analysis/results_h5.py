@@ -51,6 +51,11 @@ def _series(h5, series, balance, broken_col):
     _put(g, "work_of_loads_J", balance.work, "J")
     _put(g, "bonds_broken", np.rint(series[broken_col]).astype(np.int64), "1")
     _put(g, "released_by_breaks_J", balance.released, "J")
+    if "c_Tmax" in series:  # a thermal run
+        _put(g, "heating_time_s", series["v_theat"], "s")
+        _put(g, "max_temperature_K", series["c_Tmax"], "K")
+        _put(g, "particles_burned", np.rint(series["c_nburn"]).astype(np.int64), "1")
+        _put(g, "relaxation_residual_N", series["c_fres"], "N")
 
 
 def _probes(h5, series, info):
@@ -91,6 +96,8 @@ def _final(h5, frame, info):
     _put(f, "x_m", np.column_stack([cols["x"], cols["y"], cols["z"]]), "m")
     _put(f, "v_m_s", np.column_stack([cols["vx"], cols["vy"], cols["vz"]]), "m/s")
     _put(f, "fracture_density", cols["v_fd"], "1")
+    if "d_T" in cols:
+        _put(f, "temperature_K", cols["d_T"], "K")
 
 
 def _cracks(h5, tips):

@@ -72,8 +72,24 @@ def _metrics(rundir, case, info, series, log, frame):
 
         if frame is not None:
             fracture_image(rundir / "fracture_density.png", frame,
-                           f"{info['case']}: fracture density at t = {frame[0] * info['dt_s'] * 1e6:.1f} us", info["r0_m"])
+                           f"{info['case']}: fracture density {when(frame[0], info)}", info["r0_m"])
+    if info.get("thermal"):
+        from .thermal import thermal_images, thermal_metrics
+
+        metrics.update(thermal_metrics(rundir, info, series, log))
+        if images and frame is not None:
+            thermal_images(rundir, rundir, info, frame)
     return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in metrics.items()}, tips
+
+
+def when(step, info):
+    """The time of a step for a picture's title: the run's time, or a thermal run's heating time."""
+    if info.get("thermal"):
+        from .thermal import heating_time
+
+        t = float(heating_time(step, info["thermal"]))
+        return f"after {t:.4g} s of heating" if t >= 1.0 else f"after {t * 1e3:.3g} ms of heating"
+    return f"at t = {step * info['dt_s'] * 1e6:.1f} us"
 
 
 def material_speeds(case, info):
@@ -132,7 +148,7 @@ def analyse(rundir, engine=None, wall_s=None):
         "energy": balance.summary(),
         "metrics": metrics,
     }
-    summary["health"] = health(rundir, info, case, summary["energy"], scan)
+    summary["health"] = health(rundir, info, case, summary["energy"], scan, series)
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame, tips)
     atomic_write_json(rundir / "summary.json", summary)
     return summary

@@ -104,7 +104,33 @@ def planar_velocities(case):
             fail(f"loads.{i}.velocity: a 2D model has no z velocity")
 
 
+def thermal_model(case):
+    """What the thermal model covers: harmonic axial springs (law alpha, bond_style hlpm/thermal),
+    no rigid bodies; phases need [thermal]."""
+    if case.phases and case.thermal is None:
+        fail("phases: needs a [thermal] table (phases are a thermal-model feature)")
+    if case.thermal is None:
+        return
+    if case.interaction.law != "alpha":
+        fail(f"thermal: interaction.law = '{case.interaction.law}': the thermal model has harmonic axial "
+             "springs only (law = 'alpha'; bond_style hlpm/thermal)")
+    if case.impactor is not None or case.supports:
+        fail("thermal: impactors and supports are not implemented with the thermal model")
+    if case.interaction.eps_compression is not None:
+        fail("thermal: no compression threshold with the thermal model")
+    if "fracture" in case.outputs.metrics:
+        fail("thermal: outputs.metrics 'fracture' times cracks in the relaxation's own (fictitious) time; a "
+             "thermal run reports its figures without it (max_temperature_K, time_of_first_break_s, ...)")
+    if case.protocol.duration is None:
+        fail("thermal: protocol.duration (the heating time, s) is required; n_steps follows from "
+             "thermal.dt and thermal.relax_steps")
+    for i, phase in enumerate(case.phases):
+        m = phase.material.material()
+        if case.interaction.breaking and m.failure_strain is None:
+            fail(f"phases.{i}.material: breaking needs sigma_ts or eps_max")
+
+
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
 #: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
-          planar_velocities)
+          planar_velocities, thermal_model)

@@ -10,6 +10,7 @@ from .geometry import GeometrySpec
 from .loading import ImpactorSpec, LoadSpec, SupportSpec
 from .protocol import OutputsSpec, ProtocolSpec
 from .specs import InteractionSpec, LatticeSpec, MaterialSpec
+from .thermal import PhaseSpec, ThermalSpec
 
 
 def _name(v):
@@ -36,6 +37,8 @@ class Case(Spec):
     outputs: OutputsSpec = Field(default_factory=OutputsSpec, description="what the run records")
     impactor: ImpactorSpec | None = Field(None, description="a rigid impactor")
     supports: Items(SupportSpec, "rigid supports, [[supports]]")
+    thermal: ThermalSpec | None = Field(None, description="thermal HLPM: temperatures, heating, thermal strain")
+    phases: Items(PhaseSpec, "other materials by region, [[phases]] (needs [thermal])")
 
     @property
     def bodies(self):
@@ -54,6 +57,9 @@ class Case(Spec):
             if load.body and load.body not in names:
                 fail(f"loads.{i}.body = {load.body!r}: no such body{hint(load.body, names)}; "
                      f"bodies: {', '.join(names)}")
+        phases = [p.name for p in self.phases]
+        if len(set(phases)) != len(phases):
+            fail(f"phases: names must be unique, got {phases}")
         for check in CHECKS:
             check(self)
         return self
@@ -65,8 +71,9 @@ class Case(Spec):
             for key in ("holes", "notches"):
                 if not body[key]:
                     del body[key]
-        if not out["supports"]:
-            del out["supports"]
+        for key in ("supports", "phases"):
+            if not out[key]:
+                del out[key]
         return _strip_none(out)
 
 

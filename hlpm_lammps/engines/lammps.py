@@ -23,6 +23,7 @@ from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
 from ..io.lammps_data import write_data
+from ..io import thermal_deck
 
 from tqdm import tqdm
 
@@ -55,6 +56,8 @@ def write_deck(model, outdir):
     if model.law.tabulated:
         model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
     copy_plugin(outdir)
+    if model.thermal is not None:
+        thermal_deck.write_atoms(model, outdir)
     (Path(outdir) / "in.lmp").write_text(text)
     return text
 

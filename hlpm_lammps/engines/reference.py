@@ -11,6 +11,12 @@ candidate when r^2 > r_break^2; each particle picks its candidate with the large
 (within a relative 1e-9) going to the lowest partner id; a bond breaks only when both of its
 particles picked it, so a particle loses at most one bond of each type per check.  The rule
 depends on no bond order, so serial and MPI runs of LAMMPS pick as this engine does.
+
+A thermal model (thermal_model.py) adds, as the deck's fixes do: one heat step (thermal.py's
+Conduction, fix hlpm/conduct) at the start of steps 1, R + 1, 2R + 1, ... (R = relax_steps), the
+bonds' rest lengths and stiffnesses following it (thermal.ThermalBonds, bond_style hlpm/thermal),
+the relaxation's damping -gamma v before the constraints (fix viscous), and burning before each
+type's strain check (fix hlpm/break's burn and expose).
 """
 
 import pickle
@@ -22,6 +28,7 @@ import numpy as np
 from .. import checkpoints, interrupts
 from .base import Result
 from ..forces import ForceField
+from ..thermal import Conduction
 from ..io.lammps_data import write_data
 from .reporters import BrokenBondLog, DumpReporter, SeriesReporter
 
@@ -85,6 +92,9 @@ def _forces(model, field, fext, fixed, x, v):
     reports the force it removed)."""
     f, pe = field.compute(x, v)
     f += fext
+    if model.thermal is not None:  # fix viscous, the relaxation's damping (before the constraints)
+        n = model.n_particles
+        f[:n] -= model.thermal.gamma * v[:n]
     sums = {}
     for i, load in enumerate(model.loads):
         if load.kind == "traction":
@@ -137,7 +147,21 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         write_data(model, outdir / "data.lmp")  # topology for MDAnalysis / OVITO
         field = ForceField(model)
         st = _State(field, model.all_positions, v)
+        th = model.thermal
+        if th is not None:  # the heat kernel, sharing the force field's convection (burning exposes faces)
+            st.cond = Conduction(th.T0, field.bonds.pairs, np.zeros(0), th.heat_capacity, source=th.source,
+                                 held=th.held, convection=field.thermal.hA, gas_T=th.gas_T)
     dump = DumpReporter(model, outdir / "dump.lammpstrj", len(st.x), append=resume)
+    th = model.thermal
+    G = None if th is None else np.asarray(th.G)
+    temperatures = (lambda: None) if th is None else (lambda: field.thermal.T)  # noqa: E731
+
+    def heat():  # one thermal step at the start of each block of relax_steps steps (fix hlpm/conduct)
+        c = st.cond
+        c.pairs, c.g = field.bonds.pairs, G[field.bonds.btype]  # a broken bond conducts nothing
+        c.step(th.dt)
+        field.thermal.update(c.T)
+
     dtfm = (0.5 * dt / mass)[:, None]
 
     def close():  # the outputs so far: at the end, or when a signal stops the run
@@ -168,12 +192,14 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         force_pass()
         add_power()
         series.record(st)
-        dump.write_frame(0, st.x, st.v, field.bonds.pairs)
+        dump.write_frame(0, st.x, st.v, field.bonds.pairs, temperatures())
     bar = tqdm(total=model.n_steps, initial=start, desc=f"reference {model.name}", unit="step", disable=not progress,
                mininterval=0.5)
     shown = time.perf_counter()
     for step in range(start + 1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
         st.step = step
+        if th is not None and (step - 1) % th.relax_steps == 0:
+            heat()
         st.v += dtfm * st.f
         st.x += dt * st.v
         if model.breaking and step % model.break_every == 0:
@@ -186,7 +212,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         if step % model.series_every == 0:
             series.record(st)
         if step % model.dump_every == 0 or step == model.n_steps:  # the last step too, as the deck
-            dump.write_frame(step, st.x, st.v, field.bonds.pairs)
+            dump.write_frame(step, st.x, st.v, field.bonds.pairs, temperatures())
         if model.driver_checks and step % model.break_every == 0 and step != model.n_steps:
             if _driver_checks(model, field, st, log):
                 force_pass()  # as LAMMPS' set-up of the next run recomputes them

@@ -32,6 +32,12 @@ class SeriesReporter:
         vals["f_brk[2]"] = vals["v_nbroken"] = vals["v_nobreak"] = state.n_broken
         for i, (p0, total, p) in state.power.items():
             vals[f"v_work{i}"] = m.dt * (total - 0.5 * (p0 + p))
+        th = state.field.thermal
+        if th is not None:
+            n = m.n_particles
+            vals.update({"v_theat": float(m.thermal.time(state.step)), "c_Tmax": float(th.T.max()),
+                         "c_nburn": int(th.burned().sum()),
+                         "c_fres": float(np.sqrt(np.max(np.sum(f[:n] * f[:n], axis=1))))})
         for name, j, x0 in self._probes:
             for a, ax in enumerate(self._axes):
                 vals[f"{name}u{ax}"] = x[j, a] - x0[a]
@@ -49,7 +55,8 @@ class SeriesReporter:
 
 
 class DumpReporter:
-    """dump.lammpstrj frames (``id type x y z vx vy vz v_fd``), box shrink-wrapped as LAMMPS' is."""
+    """dump.lammpstrj frames (``id type x y z vx vy vz v_fd``, and ``d_T`` K in a thermal model),
+    box shrink-wrapped as LAMMPS' is."""
 
     def __init__(self, model, path, n_all, append=False):
         self.model, self.n = model, n_all
@@ -59,7 +66,7 @@ class DumpReporter:
         self.bounds = "ss ss pp" if model.dimension == 2 else "ss ss ss"
         self.fh = open(path, "a" if append else "w")
 
-    def write_frame(self, step, x, v, pairs):
+    def write_frame(self, step, x, v, pairs, T=None):
         nb = np.bincount(pairs.ravel(), minlength=self.n)
         fd = np.where(self.nb0 > 0, 1.0 - nb / np.maximum(self.nb0, 1), 0.0)
         box = np.column_stack([x.min(axis=0), x.max(axis=0)])
@@ -67,6 +74,8 @@ class DumpReporter:
             box[2] = (-0.5 * self.model.r0, 0.5 * self.model.r0)
         cols = {"id": np.arange(1, self.n + 1), "type": self.types, "x": x[:, 0], "y": x[:, 1], "z": x[:, 2],
                 "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "v_fd": fd}
+        if T is not None:
+            cols["d_T"] = T
         write_dump_frame(self.fh, step, box, cols, self.bounds)
 
     def close(self):

@@ -12,7 +12,8 @@ import numpy as np
 
 from ..units import deck_number
 
-UNITS = {"time": "s", "energy": "J", "count": "1", "length": "m", "velocity": "m/s", "force": "N"}
+UNITS = {"time": "s", "energy": "J", "count": "1", "length": "m", "velocity": "m/s", "force": "N",
+         "temperature": "K"}
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,31 @@ def broken_column(model):
     return Column(name, "count", "bonds broken so far")
 
 
+def thermal_columns(model):
+    """A thermal model's heating time, hottest particle, burned particles and the relaxation's
+    residual (the largest force on a particle: ~0 once the lattice has relaxed)."""
+    th = model.thermal
+    if th is None:
+        return []
+    return [Column("v_theat", "time", "heating time ceil(step / relax_steps) dt_thermal",
+                   _variable("theat", f"ceil(step/{th.relax_steps})*{th.dt!r}")),
+            Column("c_Tmax", "temperature", "highest particle temperature"),
+            Column("c_nburn", "count", "particles at or past their burning temperature"),
+            Column("c_fres", "force", "largest force on a particle (relaxation residual)")]
+
+
+def thermal_commands(model):
+    """The deck's computes of thermal_columns."""
+    if model.thermal is None:
+        return []
+    return ["variable        Tatom atom d_T",
+            "compute         Tmax all reduce max v_Tatom",
+            "variable        burnt atom (d_Tb>0)*(d_T>=d_Tb)",
+            "compute         nburn all reduce sum v_burnt",
+            "variable        fnorm atom sqrt(fx*fx+fy*fy+fz*fz)",
+            "compute         fres all reduce max v_fnorm"]
+
+
 def series_columns(model):
     """Every column of series.dat after TimeStep, in order; v_ncomp counts the bonds broken in
     compression, v_edriver the energy the compression and angle checks removed (both set by the
@@ -111,7 +137,7 @@ def series_columns(model):
             + load_columns(model) + probe_columns(model) + impactor_columns(model)
             + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
             + ([Column("v_edriver", "energy", "energy removed by the driver's checks")] if model.driver_checks else [])
-            + ([RELEASED] if counts_released(model) else []))
+            + ([RELEASED] if counts_released(model) else []) + thermal_columns(model))
 
 
 RELEASED = Column("v_released", "energy", "energy the removals took from KE + PE so far (exact, both engines)")

@@ -16,7 +16,9 @@ from ..native import PLUGIN_FILE, SOURCE
 
 BREAK_LOG = "broken_bonds.dat"  # every break's step and ids, both engines
 from ..units import deck_number
-from .columns import broken_column, impactor_columns, load_columns, probe_columns, series_names
+from .columns import broken_column, impactor_columns, load_columns, probe_columns, series_names, thermal_columns
+from .columns import thermal_commands
+from . import thermal_deck
 
 RUN_MARKER = "# ---- run ----"
 
@@ -196,7 +198,8 @@ def _break_commands(model):
         names.append(name)
         r_break = deck_number(bt.r_break, "length", model.units)
         log = f" {'log' if t == 0 else 'append'} {BREAK_LOG}"
-        breaks.append(f"fix             {name} all hlpm/break {model.break_every} {t + 1} {r_break}{contact}{log}")
+        breaks.append(f"fix             {name} all hlpm/break {model.break_every} {t + 1} {r_break}{contact}{log}"
+                      f"{thermal_deck.break_option(model)}")
     if model.driver_checks:
         breaks.append("variable        edriver equal 0.0  # J held by what the driver's checks removed (set by it)")
     terms = [f"f_{name}[3]" for name in names] + (["v_edriver"] if model.driver_checks else [])
@@ -244,7 +247,11 @@ def render(model):
         plugin_source=f"hlpm_lammps/native/{SOURCE}",
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
-        bond_coeffs="\n".join(model.law.bond_lines(u) + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
+        bond_coeffs="\n".join((model.law.bond_lines(u) if model.thermal is None else thermal_deck.bond_lines(model))
+                               + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
+        thermal_atoms=thermal_deck.property_line(model),
+        thermal_commands=thermal_deck.commands(model),
+        dump_extra=dump_extra(model),
         skin=deck_number(skin, "length", u),
         comm_cutoff=deck_number(comm_cutoff(model, skin), "length", u),
         units_note=u.note(),
@@ -254,7 +261,8 @@ def render(model):
         load_commands="\n".join(loads) or "# (none)",
         enforce2d="fix             plane all enforce2d" if model.dimension == 2 else "",
         break_commands="\n".join(_break_commands(model)),
-        probe_variables="\n".join(c.command for c in probe_columns(model) + load_columns(model) if c.command),
+        probe_variables="\n".join([c.command for c in probe_columns(model) + load_columns(model) + thermal_columns(model)
+                                    if c.command] + thermal_commands(model)),
         impactor_commands=_impactor_commands(model),
         neigh_style=_neigh_style(model),
         series_every=model.series_every,
@@ -275,13 +283,18 @@ def render(model):
     return Template(text).substitute(subs)
 
 
+def dump_extra(model):
+    """The dump's columns after v_fd: a thermal model's temperature d_T (K)."""
+    return "" if model.thermal is None else " d_T"
+
+
 def final_frame(model):
     """The last step's dump frames when it is no multiple of outputs.dump_every (the dumps write
     every dump_every steps): write_dump appends them to dump.lammpstrj and bonds.dump."""
     if model.n_steps % model.dump_every == 0:
         return ["# (the last step is a dump frame)"]
     lines = ["# the last step, off the dump interval: its frames appended",
-             "write_dump      all custom dump.lammpstrj id type x y z vx vy vz v_fd "
+             f"write_dump      all custom dump.lammpstrj id type x y z vx vy vz v_fd{dump_extra(model)} "
              "modify sort id format float %.17g append yes"]
     if model.breaking:
         lines.append("write_dump      all local bonds.dump c_bl[1] c_bl[2] modify append yes")
@@ -309,7 +322,7 @@ def resume_deck(text, step):
             out += peratom
             continue
         elif (w[:1] == ["velocity"] and "set" in w) or w[:2] == ["variable", "nbintact"] or line.startswith("run             0 post no") \
-                or (w[:1] == ["set"] and "i_nb0" in w):
+                or (w[:1] == ["set"] and "i_nb0" in w) or line.endswith(thermal_deck.START):
             continue  # the checkpoint holds the velocities and the initial bond counts
         elif w[:1] == ["fix"] and len(w) > 3 and w[3] == "hlpm/break":
             line = line.replace(f" log {BREAK_LOG}", f" append {BREAK_LOG}")

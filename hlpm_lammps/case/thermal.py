@@ -1,0 +1,155 @@
+"""The thermal tables: [thermal] (the base material's thermal properties, the boundaries and the
+staggered scheme) and [[phases]] (other materials by region).  docs/physics.md#thermal-lattice
+and docs/case_schema.md#thermal."""
+
+from typing import Annotated
+
+from pydantic import BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+from .fields import REQUIRED, Choice, Int, Items, Num, Spec, Text, _field, _is_number, fail
+from .fields import vector_schema
+from .geometry import optional_name
+from .loading import _where
+from .specs import MaterialSpec
+
+ZERO_C = 273.15  # K
+
+
+def _rows(n, what):
+    def check(v):
+        if not isinstance(v, (list, tuple)) or not all(
+                isinstance(r, (list, tuple)) and len(r) == n and all(_is_number(x) for x in r) for r in v):
+            fail(f"{{loc}}: must be a list of {what}")
+        return tuple(tuple(float(x) for x in r) for r in v)
+    return check
+
+
+Soften = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_rows(2, "[T (K), E(T) / E] pairs")),
+                   WithJsonSchema({"type": "array", "items": vector_schema((2,))}),
+                   _field((), "stiffness against temperature: [T (K), E(T) / E] pairs, T increasing, "
+                              "linear between, constant beyond (default: E does not change)")]
+
+
+class HeatSpec(Spec):
+    """A material's thermal properties (the base material's in [thermal], a phase's in
+    [phases.thermal])."""
+
+    PATH = "thermal"
+
+    kappa: Num(description="thermal conductivity, W/(m K)", positive=True)
+    C: Num(description="specific heat capacity, J/(kg K)", positive=True)
+    alpha: Num(0.0, "linear thermal expansion coefficient, 1/K", lo=-1e-3, hi=1e-3)
+    P_d: Num(0.0, "absorbed volumetric heating (microwave), W/m^3", lo=0.0, hi=1e15)
+    T_burn: Num(None, "burning (or melting) temperature, K: a particle reaching it loses its bonds and "
+                      "is marked burned (default: never)", positive=True)
+    soften: Soften
+
+    @model_validator(mode="after")
+    def _table(self):
+        T = [r[0] for r in self.soften]
+        if any(b <= a for a, b in zip(T, T[1:])):
+            fail("{loc}.soften: the temperatures must increase")
+        if any(r[1] < 0 for r in self.soften):
+            fail("{loc}.soften: E(T) / E must be >= 0")
+        return self
+
+
+BOUNDARY_KINDS = ("fixed", "flux", "convection")
+
+
+class ThermalBoundarySpec(Spec):
+    """[[thermal.boundaries]]: a fixed temperature, a prescribed heat flux or convection to a gas
+    on a selection of particles (a face name, a box, or "all"); insulated elsewhere."""
+
+    PATH = "thermal.boundaries.{i}"
+    MISSING = {"kind": f"{{loc}}.kind is required: one of {', '.join(BOUNDARY_KINDS)}",
+               "where": "{loc}.where is required: a face (left, right, bottom, top, back, front), "
+                        "a box [xlo, xhi, ylo, yhi(, zlo, zhi)] (m) or \"all\""}
+
+    kind: Choice(BOUNDARY_KINDS, REQUIRED, "fixed (held at T), flux (q into the face), convection "
+                                          "(h (T_gas - T) into the face)")
+    where: Annotated[str | tuple[float, ...], BeforeValidator(_where),
+                     _field(REQUIRED, "face name, box [xlo, xhi, ylo, yhi(, zlo, zhi)] (m) or \"all\"")]
+    T: Num(None, "fixed: the temperature held, K", positive=True)
+    q: Num(None, "flux: heat flux into the face, W/m^2 (a particle takes q times its face area)")
+    h: Num(None, "convection: heat transfer coefficient, W/(m^2 K)", positive=True)
+    T_gas: Num(None, "convection: the gas temperature, K", positive=True)
+
+    @model_validator(mode="after")
+    def _values(self):
+        need = {"fixed": ("T",), "flux": ("q",), "convection": ("h", "T_gas")}[self.kind]
+        for key in need:
+            if getattr(self, key) is None:
+                fail(f"{{loc}}.{key} is required for kind = '{self.kind}'")
+        for key in {"T", "q", "h", "T_gas"} - set(need):
+            if getattr(self, key) is not None:
+                fail(f"{{loc}}.{key}: not used by kind = '{self.kind}'")
+        return self
+
+
+class ThermalSpec(HeatSpec):
+    """[thermal]: the base material's thermal properties, the start temperature, the boundaries
+    and the staggered scheme (heat advances by dt, then the lattice relaxes for relax_steps
+    damped mechanical steps; protocol.duration is then the heating time)."""
+
+    phase_name: Text("matrix", "name of the base material's phase (the [material] table's) in the outputs")
+    T0: Num(293.15, "initial (and stress-free) temperature, K", positive=True)
+    scheme: Choice(("quasi_static",), "quasi_static",
+                   "quasi_static: explicit heat steps of dt, the lattice relaxed by damped dynamics between them")
+    dt: Num(None, "thermal time step, s (default dt_safety x the explicit stability limit)", positive=True)
+    dt_safety: Num(0.5, "thermal step as a fraction of its stability limit", lo=1e-6, hi=1.0)
+    relax_steps: Int(200, "mechanical steps the lattice relaxes for after each thermal step", ge=1)
+    damping: Num(1.0, "viscous damping of the relaxation, in units of 2 m omega_1 (omega_1 = pi c / L, "
+                      "the body's lowest mode)", positive=True)
+    interface_strength: Num(None, "tensile strength of a bond joining two phases, Pa (default: the "
+                                  "weaker phase's failure strain)", positive=True)
+    boundaries: Items(ThermalBoundarySpec, "[[thermal.boundaries]]")
+
+    @model_validator(mode="after")
+    def _gas(self):
+        gases = {b.T_gas for b in self.boundaries if b.kind == "convection"}
+        if len(gases) > 1:
+            fail("{loc}.boundaries: one gas temperature per case (convection boundaries differ in T_gas)")
+        return self
+
+
+def _shapes(n, what):
+    check = _rows(n, what)
+
+    def positive(v):
+        rows = check(v)
+        if n == 3 and any(r[2] <= 0 for r in rows):
+            fail("{loc}: a circle's radius must be > 0")
+        return rows
+    return positive
+
+
+class PhaseSpec(Spec):
+    """[[phases]]: another material in the regions given (circles, boxes; later phases win where
+    they overlap); a bond between two phases has the springs-in-series stiffness and conductance
+    and thermal.interface_strength."""
+
+    model_config = ConfigDict(json_schema_extra=optional_name)
+    PATH = "phases.{i}"
+    MISSING = {"material": "{loc}.material is required (a [phases.material] table)",
+               "thermal": "{loc}.thermal is required (a [phases.thermal] table: kappa, C, ...)"}
+
+    name: Text(REQUIRED, "phase name, unique (default phase<i>)")
+    circles: Annotated[tuple[tuple[float, float, float], ...], BeforeValidator(_shapes(3, "[x, y, radius] (m)")),
+                       WithJsonSchema({"type": "array", "items": vector_schema((3,))}),
+                       _field((), "circular regions [x, y, radius], m (cylinders along z in 3D)")]
+    boxes: Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_shapes(4, "[xlo, xhi, ylo, yhi] (m)")),
+                     WithJsonSchema({"type": "array", "items": vector_schema((4,))}),
+                     _field((), "box regions [xlo, xhi, ylo, yhi], m")]
+    material: MaterialSpec = Field(description="the phase's elastic constants and strength")
+    thermal: HeatSpec = Field(description="the phase's thermal properties")
+
+    @classmethod
+    def default_name(cls, data, i):
+        return f"phase{i}"
+
+    @model_validator(mode="after")
+    def _some(self):
+        if not self.circles and not self.boxes:
+            fail("{loc}: give circles or boxes (the phase's regions)")
+        return self

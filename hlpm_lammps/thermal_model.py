@@ -1,0 +1,187 @@
+"""The thermal part of a model (docs/physics.md#thermal-lattice): per-particle phases, heat
+capacities, sources, boundaries and burning temperatures; per-bond-type stiffness, conductance,
+expansion and E(T) tables, phase pairs mixed as springs in series; the staggered scheme's steps.
+
+Engine-neutral (never imports LAMMPS): the reference engine integrates it with thermal.py's
+kernel, the LAMMPS deck with the plugin's fix hlpm/conduct and bond_style hlpm/thermal.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import potentials
+from .errors import CaseError
+from .laws import make_law
+from .laws.base import BondType
+from .loads import FACE_AXIS, face_cell_area, select
+from .thermal import conductances, stable_dt
+
+
+@dataclass(frozen=True)
+class ThermalModel:
+    """Everything the engines need to carry temperatures (SI: K, W, J/K, s)."""
+
+    T0: np.ndarray  # (n,) K, the start temperatures (held particles at their T)
+    T_ref: float  # K, the stress-free temperature
+    heat_capacity: np.ndarray  # (n,) J/K, m_phase C_phase
+    source: np.ndarray  # (n,) W: P_d V on absorbing phases, plus prescribed fluxes q a
+    hA: np.ndarray  # (n,) W/K: convection to the gas on the exposed faces
+    hA_exposed: np.ndarray  # (n,) W/K: the convection a particle gets once a burned neighbour exposes it
+    gas_T: float  # K
+    held: np.ndarray  # (n,) bool, fixed temperature
+    T_burn: np.ndarray  # (n,) K, 0: never burns
+    phase: np.ndarray  # (n,) phase index (0: [material])
+    phases: tuple  # phase names
+    grain_boundary: np.ndarray  # (n,) bool: a bonded neighbour of another phase in the intact lattice
+    G: tuple  # W/K per bond type
+    alpha: tuple  # 1/K per bond type
+    soften: tuple  # per bond type: ((T K, E(T)/E), ...) or ()
+    type_phases: tuple  # per bond type: (phase a, phase b)
+    dt: float  # s, the thermal step
+    dt_stable: float  # s, its explicit limit
+    relax_steps: int  # mechanical steps per thermal step
+    n_thermal: int  # thermal steps
+    gamma: float  # kg/s, viscous damping of the relaxation (fix viscous)
+
+    def time(self, step):
+        """The heating time (s) a mechanical step belongs to: thermal step k is taken at the start
+        of step (k - 1) R + 1, so steps (k - 1) R + 1 .. k R relax the lattice at time k dt."""
+        return np.ceil(np.asarray(step, float) / self.relax_steps) * self.dt
+
+    @property
+    def burns(self):
+        return bool(np.any(self.T_burn > 0))
+
+
+def _series(a, b):
+    return 2.0 * a * b / (a + b) if a + b > 0 else 0.0
+
+
+def _mixed_table(ta, tb):
+    """E(T)/E of a bond between two phases: the two halves in series at every temperature of
+    either table."""
+    if not ta and not tb:
+        return ()
+    T = sorted({r[0] for r in ta} | {r[0] for r in tb})
+    f = lambda tab, t: 1.0 if not tab else float(np.interp(t, [r[0] for r in tab], [r[1] for r in tab]))  # noqa: E731
+    return tuple((t, _series(f(ta, t), f(tb, t))) for t in T)
+
+
+def _phase_of(case, positions):
+    phase = np.zeros(len(positions), np.int64)
+    for p, spec in enumerate(case.phases, start=1):
+        inside = np.zeros(len(positions), bool)
+        for cx, cy, r in spec.circles:
+            inside |= (positions[:, 0] - cx) ** 2 + (positions[:, 1] - cy) ** 2 <= r * r
+        for xlo, xhi, ylo, yhi in spec.boxes:
+            inside |= (positions[:, 0] >= xlo) & (positions[:, 0] <= xhi) & (positions[:, 1] >= ylo) & (positions[:, 1] <= yhi)
+        phase[inside] = p
+    return phase
+
+
+def build_bond_types(case, law, bonds, shell_type, phase):
+    """(bond types, per-bond type, per-type (G, alpha, soften, (phase a, phase b))): one bond type
+    per shell and phase pair present, the base material's own shells first."""
+    spec, inter = case.lattice, case.interaction
+    materials = [case.material.material()] + [p.material.material() for p in case.phases]
+    heats = [case.thermal] + [p.thermal for p in case.phases]
+    eps = [m.failure_strain if inter.breaking else None for m in materials]
+    laws = [law] + [make_law(m, spec, inter, e) for m, e in zip(materials[1:], eps[1:])]
+    G = [conductances(spec.kind, h.kappa, spec.r0, law.shells, spec.thickness, spec.area) for h in heats]
+    a, b = np.minimum(phase[bonds[:, 0]], phase[bonds[:, 1]]), np.maximum(phase[bonds[:, 0]], phase[bonds[:, 1]])
+    n_ph = len(materials)
+    key = (shell_type * n_ph + a) * n_ph + b
+    present = np.unique(key)
+    types, extra = [], []
+    for k in present.tolist():
+        s, rest = divmod(k, n_ph * n_ph)
+        p, q = divmod(rest, n_ph)
+        ks = _series(laws[p].ks[s], laws[q].ks[s])
+        if not inter.breaking:
+            e = None
+        elif p == q:
+            e = eps[p]
+        elif case.thermal.interface_strength is not None:
+            e = case.thermal.interface_strength / _series(materials[p].E, materials[q].E)
+        else:
+            e = min(eps[p], eps[q])
+        r0 = law.shells[s] * spec.r0
+        types.append(BondType(ks, r0, None if e is None else r0 * (1.0 + e)))
+        extra.append((_series(G[p][s], G[q][s]), 0.5 * (heats[p].alpha + heats[q].alpha),
+                      heats[p].soften if p == q else _mixed_table(heats[p].soften, heats[q].soften), (p, q)))
+    btype = np.searchsorted(present, key)
+    return tuple(types), btype, extra, laws
+
+
+def _boundaries(case, positions, T0, source, hA):
+    """Apply [[thermal.boundaries]]: held temperatures, fluxes, convection; returns (held, gas T,
+    h of the convection, for the exposure of burned faces)."""
+    spec = case.lattice
+    held = np.zeros(len(positions), bool)
+    gas, h_gas = 0.0, 0.0
+    for i, b in enumerate(case.thermal.boundaries):
+        name = f"thermal.boundaries.{i}"
+        idx = select(positions, b.where, spec.r0, name)
+        if b.kind == "fixed":
+            held[idx] = True
+            T0[idx] = b.T
+            continue
+        if not isinstance(b.where, str) or b.where not in FACE_AXIS:
+            raise CaseError(f"{name}.where = {b.where!r}: a {b.kind} boundary acts on a face (left, right, bottom, "
+                            "top, back, front): its particles' face area carries the heat")
+        area = face_cell_area(spec.kind, spec, b.where)
+        if b.kind == "flux":
+            source[idx] += b.q * area
+        else:
+            hA[idx] += b.h * area
+            gas, h_gas = b.T_gas, b.h
+    return held, gas, h_gas
+
+
+def _exposed_area(spec):
+    if spec.kind == "chain":
+        return spec.area
+    if spec.kind == "triangular":
+        return spec.r0 * spec.thickness
+    return spec.r0 * spec.r0
+
+
+def build_thermal(case, law, positions, bonds, shell_type, mass):
+    """(ThermalModel, bond types, per-bond type, per-phase laws) of a case with [thermal]."""
+    th, spec = case.thermal, case.lattice
+    phase = _phase_of(case, positions)
+    types, btype, extra, laws = build_bond_types(case, law, bonds, shell_type, phase)
+    heats = [th] + [p.thermal for p in case.phases]
+    materials = [case.material.material()] + [p.material.material() for p in case.phases]
+    cell = np.array([potentials.particle_mass(m, spec) / m.rho for m in materials])  # m^3 per particle
+    mC = np.array([m.rho * v * h.C for m, v, h in zip(materials, cell, heats)])[phase]
+    source = np.array([h.P_d * v for h, v in zip(heats, cell)])[phase]
+    T0 = np.full(len(positions), th.T0)
+    hA = np.zeros(len(positions))
+    held, gas, h_gas = _boundaries(case, positions, T0, source, hA)
+    T_burn = np.array([h.T_burn or 0.0 for h in heats])[phase]
+    hA_exposed = np.full(len(positions), h_gas * _exposed_area(spec))
+    other = phase[bonds[:, 0]] != phase[bonds[:, 1]]
+    boundary = np.zeros(len(positions), bool)
+    boundary[bonds[other].ravel()] = True
+    G = np.array([e[0] for e in extra])
+    limit = stable_dt(len(positions), bonds, G[btype], mC, sink=hA)
+    if th.dt is not None:
+        if th.dt > limit:
+            raise CaseError(f"thermal.dt = {th.dt:.4g} s is above the explicit stability limit {limit:.4g} s of this "
+                            f"lattice's conduction; use thermal.dt <= {limit:.4g} s")
+        dt = th.dt
+    else:
+        dt = th.dt_safety * limit
+    n_thermal = int(math.ceil(case.protocol.duration / dt - 1e-9))
+    extent = float(np.max(np.ptp(positions, axis=0)))
+    omega_1 = math.pi * law.wave_speed(mass) / max(extent, spec.r0)
+    model = ThermalModel(
+        T0=T0, T_ref=th.T0, heat_capacity=mC, source=source, hA=hA, hA_exposed=hA_exposed, gas_T=gas, held=held,
+        T_burn=T_burn, phase=phase, phases=(th.phase_name,) + tuple(p.name for p in case.phases),
+        grain_boundary=boundary, G=tuple(G.tolist()), alpha=tuple(e[1] for e in extra),
+        soften=tuple(e[2] for e in extra), type_phases=tuple(e[3] for e in extra), dt=float(dt), dt_stable=float(limit),
+        relax_steps=th.relax_steps, n_thermal=n_thermal, gamma=float(th.damping * 2.0 * mass * omega_1))
+    return model, types, btype, laws
