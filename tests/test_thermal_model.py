@@ -232,6 +232,12 @@ def test_verify_passes_on_a_burning_wall(tmp_path):
     assert out["temperature_diff_rel"] <= 1e-10
     burned = [out["metrics"][k]["burned_fraction"] for k in ("reference", "lammps")]
     assert burned[0] == burned[1] > 0.1
+    # hlpm report draws the temperature field and judges the burned share against the paper's claim
+    from hlpm_lammps.analysis.report import report
+
+    text = report([tmp_path / "reference"], tmp_path / "report").read_text()
+    assert "| burned_fraction |" in text and "the majority burns (uncoated)" in text
+    assert (tmp_path / "report" / "figures" / "reference" / "temperature.png").exists()
 
 
 @pytest.mark.parametrize("engine", ENGINES)

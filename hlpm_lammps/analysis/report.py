@@ -112,11 +112,35 @@ def rows_for(rundir, summary, case, info):
         d, ok = _first_break_at_hole(rundir, case, info)
         if ok is not None:
             rows.append(_row("first break from a hole edge (m)", d, "cracks start at hole edges", "< 3 r0", ok))
+    if info.get("thermal"):
+        rows += _thermal_rows(m, case)
     from .health import health
 
     block = summary.get("health") or health(rundir, info, case, summary["energy"])  # runs from before the health block
     for name, c in block["checks"].items():
         rows.append(_row(f"health: {name} ({c['unit']})", c["value"], "-", f"{c['what']}; bound {c['bound']:.4g}", c["ok"]))
+    return rows
+
+
+def _thermal_rows(m, case):
+    """A thermal run's figures against the paper's qualitative claims (Section 2.2, Figs. 5, 6):
+    microcracks along the grain boundaries (a case with phases and P_d: the first breaks join two
+    phases); with a burning material, the burned share."""
+    rows = [_row("max_temperature_K", m.get("max_temperature_K"), "-", "-", None),
+            _row("time_of_first_break_s (heating)", m.get("time_of_first_break_s"), "-", "-", None)]
+    if any(p["thermal"].get("P_d") for p in case.get("phases", [])):  # a heated grain
+        f = m.get("first_breaks_interphase_fraction")
+        rows.append(_row("first_breaks_interphase_fraction", f, "microcracks along the grain boundaries",
+                         "> 0.5 of the first heat step's breaks join two phases", None if f is None else f > 0.5))
+        rows.append(_row("interface_break_fraction", m.get("interface_break_fraction"), "-", "-", None))
+        rows.append(_row("interphase_break_fraction", m.get("interphase_break_fraction"), "-", "-", None))
+    burnable = any("T_burn" in t for t in [case["thermal"]] + [p["thermal"] for p in case.get("phases", [])])
+    if burnable:
+        coated = any(p["thermal"].get("T_burn") is None for p in case.get("phases", []))
+        claim = "a minor part burns (coated)" if coated else "the majority burns (uncoated)"
+        f = m.get("burned_fraction")
+        rows.append(_row("burned_fraction", f, claim, "< 0.5" if coated else "> 0.5",
+                         None if f is None else (f < 0.5 if coated else f > 0.5)))
     return rows
 
 
@@ -161,7 +185,9 @@ def report(dirs, out_dir=None):
         lines += [f"## {summary['case']} ({summary['engine']})", "", *incomplete, case.get("description", ""), "",
                   f"{summary['n_particles']} particles, {summary['n_bonds']} bonds, {summary['n_angles']} angles, "
                   f"{summary['n_steps']} steps of {summary['dt_s']:.3g} s, wall {summary['wall_s'] or 0:.3g} s, "
-                  f"bonds broken {summary['bonds_broken']}, energy drift {summary['energy']['relative_drift']:.3g}"
+                  f"bonds broken {summary['bonds_broken']}, "
+                  + ("thermal: energy not balanced (relaxation check instead)" if info.get("thermal") else
+                     f"energy drift {summary['energy']['relative_drift']:.3g}")
                   + (" (bond_style quartic's breaks counted at each type's energy at Rc)"
                      if summary["energy"]["released_method"].startswith("estimated") and summary["bonds_broken"] else ""),
                   "",

@@ -20,7 +20,9 @@ def heating_time(step, th):
 def thermal_metrics(rundir, info, series, log):
     """max_temperature_K, time_of_first_break_s, interface_break_fraction (broken bonds with an end
     on a grain-boundary particle), interphase_break_fraction (broken bonds joining two phases),
-    burned_fraction (burned particles over those that can burn), breaks per phase pair."""
+    burned_fraction (burned particles over those that can burn), breaks per phase pair, and
+    first_breaks_interphase_fraction (of the breaks of the first heat step that broke any, the
+    share joining two phases: where cracking starts)."""
     th = info["thermal"]
     arrays = _arrays(rundir, info)
     phase, boundary = arrays["phase"], arrays["grain_boundary"]
@@ -32,12 +34,16 @@ def thermal_metrics(rundir, info, series, log):
         i, j = log[:, 1].astype(int) - 1, log[:, 2].astype(int) - 1
         out["interface_break_fraction"] = float(np.mean(boundary[i] | boundary[j]))
         out["interphase_break_fraction"] = float(np.mean(phase[i] != phase[j]))
+        step_t = heating_time(log[:, 0], th)
+        first = step_t == step_t.min()  # the breaks of the first heat step that broke any
+        out["first_breaks_interphase_fraction"] = float(np.mean(phase[i[first]] != phase[j[first]]))
         names = th["phases"]
         a, b = np.minimum(phase[i], phase[j]), np.maximum(phase[i], phase[j])
         out["breaks_by_phase_pair"] = {f"{names[p]}-{names[q]}": int(np.sum((a == p) & (b == q)))
                                        for p, q in sorted(set(zip(a.tolist(), b.tolist())))}
     else:
         out["interface_break_fraction"] = out["interphase_break_fraction"] = None
+        out["first_breaks_interphase_fraction"] = None
     return out
 
 
