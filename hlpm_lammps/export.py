@@ -87,7 +87,8 @@ def to_atoms(rundir):
       atom type: 1 lattice, 2.. the rigid impactor then supports), ``body`` (the specimen body's index in
       model.json's bodies; -1 the impactor, -2 a support, as results.h5's final/body), ``rigid`` (bool, True for those),
       ``id`` (LAMMPS atom id), and in a thermal run ``temperature_K`` (the dump's ``d_T``).
-    - info: ``step``, ``time_s`` (step x model.json dt_s), ``units``, ``box_lo_m`` (the dump's
+    - info: ``step``, ``time_s`` (step x model.json dt_s; a thermal run adds ``heating_time_s``,
+      its physical time), ``units``, ``box_lo_m`` (the dump's
       shrink-wrapped box corner; ``cell`` is the box's edge lengths).
     - ``pbc``: as the deck's ``boundary``: (False, False, True) in 2D (LAMMPS' 2D z is periodic,
       all z = 0), all False in 3D.  Chemical symbols are all "X" (no elements).
@@ -112,6 +113,10 @@ def to_atoms(rundir):
         if T is not None:
             a.new_array("temperature_K", np.asarray(T, float))
         a.info.update(step=int(step), time_s=step * dt, units=UNITS, box_lo_m=box[:, 0].copy())
+        if info.get("thermal"):  # time_s is the relaxation's own; the heating time is the physical one
+            from .analysis.thermal import heating_time
+
+            a.info["heating_time_s"] = float(heating_time(step, info["thermal"]))
         frames.append(a)
     return frames
 

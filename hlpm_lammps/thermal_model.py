@@ -15,7 +15,7 @@ from . import potentials
 from .errors import CaseError
 from .laws import make_law
 from .laws.base import BondType
-from .loads import FACE_AXIS, face_cell_area, select
+from .loads import face_cell_area, select
 from .thermal import conductances, stable_dt
 
 
@@ -44,6 +44,15 @@ class ThermalModel:
     relax_steps: int  # mechanical steps per thermal step
     n_thermal: int  # thermal steps
     gamma: float  # kg/s, viscous damping of the relaxation (fix viscous)
+    source_table: tuple = ()  # ((heating time s, factor), ...): the sources' time table, () constant
+
+    def source_factor(self, step):
+        """The sources' factor of the heat step taken at the start of mechanical step ``step``:
+        the table at that heat step's start, ((step - 1) // R) dt (fix hlpm/conduct's scale)."""
+        if not self.source_table:
+            return 1.0
+        t = ((step - 1) // self.relax_steps) * self.dt
+        return float(np.interp(t, [r[0] for r in self.source_table], [r[1] for r in self.source_table]))
 
     def time(self, step):
         """The heating time (s) a mechanical step belongs to: thermal step k is taken at the start
@@ -59,14 +68,21 @@ def _series(a, b):
     return 2.0 * a * b / (a + b) if a + b > 0 else 0.0
 
 
-def _mixed_table(ta, tb):
-    """E(T)/E of a bond between two phases: the two halves in series at every temperature of
-    either table."""
+MIXED_SAMPLES = 16  # points per interval of a mixed E(T) table (its curve is no straight line)
+
+
+def _mixed_table(ta, tb, ka, kb):
+    """E(T)/E of a bond between two phases of spring constants ka, kb: its two halves in series,
+    series(ka f_a(T), kb f_b(T)) / series(ka, kb), sampled at MIXED_SAMPLES points per interval
+    of the two tables' temperatures (linear between them, as bond_style hlpm/thermal reads it)."""
     if not ta and not tb:
         return ()
-    T = sorted({r[0] for r in ta} | {r[0] for r in tb})
-    f = lambda tab, t: 1.0 if not tab else float(np.interp(t, [r[0] for r in tab], [r[1] for r in tab]))  # noqa: E731
-    return tuple((t, _series(f(ta, t), f(tb, t))) for t in T)
+    knots = sorted({r[0] for r in ta} | {r[0] for r in tb})
+    T = np.unique(np.concatenate([np.linspace(a, b, MIXED_SAMPLES + 1) for a, b in zip(knots, knots[1:])] or [knots]))
+    f = lambda tab: np.ones_like(T) if not tab else np.interp(T, [r[0] for r in tab], [r[1] for r in tab])  # noqa: E731
+    fa, fb = f(ta), f(tb)
+    mixed = 2.0 * ka * fa * kb * fb / np.maximum(ka * fa + kb * fb, 1e-300) / _series(ka, kb)
+    return tuple(zip(T.tolist(), mixed.tolist()))
 
 
 def _phase_of(case, positions):
@@ -110,7 +126,8 @@ def build_bond_types(case, law, bonds, shell_type, phase):
         r0 = law.shells[s] * spec.r0
         types.append(BondType(ks, r0, None if e is None else r0 * (1.0 + e)))
         extra.append((_series(G[p][s], G[q][s]), 0.5 * (heats[p].alpha + heats[q].alpha),
-                      heats[p].soften if p == q else _mixed_table(heats[p].soften, heats[q].soften), (p, q)))
+                      heats[p].soften if p == q else
+                      _mixed_table(heats[p].soften, heats[q].soften, laws[p].ks[s], laws[q].ks[s]), (p, q)))
     btype = np.searchsorted(present, key)
     return tuple(types), btype, extra, laws
 
@@ -128,9 +145,6 @@ def _boundaries(case, positions, T0, source, hA):
             held[idx] = True
             T0[idx] = b.T
             continue
-        if not isinstance(b.where, str) or b.where not in FACE_AXIS:
-            raise CaseError(f"{name}.where = {b.where!r}: a {b.kind} boundary acts on a face (left, right, bottom, "
-                            "top, back, front): its particles' face area carries the heat")
         area = face_cell_area(spec.kind, spec, b.where)
         if b.kind == "flux":
             source[idx] += b.q * area
@@ -167,7 +181,9 @@ def build_thermal(case, law, positions, bonds, shell_type, mass):
     boundary = np.zeros(len(positions), bool)
     boundary[bonds[other].ravel()] = True
     G = np.array([e[0] for e in extra])
-    limit = stable_dt(len(positions), bonds, G[btype], mC, sink=hA)
+    # the exposure of burned faces can raise a particle's convection up to hA_exposed during the run
+    sink = np.maximum(hA, hA_exposed) if np.any(T_burn > 0) else hA
+    limit = stable_dt(len(positions), bonds, G[btype], mC, sink=sink)
     if th.dt is not None:
         if th.dt > limit:
             raise CaseError(f"thermal.dt = {th.dt:.4g} s is above the explicit stability limit {limit:.4g} s of this "
@@ -183,5 +199,6 @@ def build_thermal(case, law, positions, bonds, shell_type, mass):
         T_burn=T_burn, phase=phase, phases=(th.phase_name,) + tuple(p.name for p in case.phases),
         grain_boundary=boundary, G=tuple(G.tolist()), alpha=tuple(e[1] for e in extra),
         soften=tuple(e[2] for e in extra), type_phases=tuple(e[3] for e in extra), dt=float(dt), dt_stable=float(limit),
-        relax_steps=th.relax_steps, n_thermal=n_thermal, gamma=float(th.damping * 2.0 * mass * omega_1))
+        relax_steps=th.relax_steps, n_thermal=n_thermal, gamma=float(th.damping * 2.0 * mass * omega_1),
+        source_table=th.source_table)
     return model, types, btype, laws

@@ -35,6 +35,27 @@ def test_bad_case_values(overrides, message):
         model("wave_2d_dynamic", *overrides)
 
 
+BAD_THERMAL = [
+    (("fire_coated", "phases.0.material.nu=0.2"), r"^phases\.0\.material\.nu = 0\.2: the alpha model on a triangular lattice"),
+    (("fire_uncoated", "interaction.breaking=false"), r"^thermal: T_burn needs interaction\.breaking = true"),
+    (("fire_uncoated", "thermal.boundaries.0.where=[0, 0.001, 0, 0.03]"),
+     r"^thermal\.boundaries\.0\.where = \(0\.0, 0\.001, 0\.0, 0\.03\): a convection boundary acts on a face"),
+    (("fire_uncoated", "outputs.metrics=['fracture']"), r"^thermal: outputs\.metrics 'fracture' times cracks"),
+    (("fire_uncoated", "thermal.dt=100.0"), r"^thermal\.dt = 100 s is above the explicit stability limit"),
+    (("microwave_pyrite_calcite", "thermal.source_table=[[1.0, 1.0], [0.5, 0.0]]"),
+     r"^thermal\.source_table: the times must increase"),
+    (("microwave_pyrite_calcite", "phases.0.thermal.soften=[[300.0, -1.0]]"),
+     r"^phases\.0\.thermal\.soften: E\(T\) / E must be >= 0"),
+    (("microwave_pyrite_calcite", "interaction.law='alpha_beta'"), r"^thermal: interaction\.law = 'alpha_beta': the thermal model"),
+]
+
+
+@pytest.mark.parametrize("overrides,message", BAD_THERMAL)
+def test_bad_thermal_values(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model(*overrides)
+
+
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
                           env=hlpm_env(), cwd=cwd)

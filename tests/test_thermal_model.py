@@ -109,7 +109,8 @@ def test_inclusion_interface_pressure_matches_plane_stress():
 def test_adiabatic_heating_and_free_expansion(engine, tmp_path):
     """A free plate absorbing P_d everywhere, no heat leaving: every particle's temperature rises
     at P_d / (rho C) (to 1e-9; forward Euler is exact for a constant rate), and the relaxed plate
-    has grown by alpha dT (its width within 1e-3 of alpha dT; measured ...)."""
+    has grown by alpha dT (its width within 1e-3 of alpha dT; measured 2e-10 on both engines; the
+    temperatures 2.6e-13)."""
     P = 1.0e10
     case = plate_case((1.2e-3, 1.0e-3), thermal={"P_d": P, "relax_steps": 400, "dt": 2e-5}, duration=1e-3)
     summary, _ = run_case(case, engine=engine, outdir=tmp_path / "run", progress=False)
@@ -147,7 +148,8 @@ def test_adiabatic_heating_and_free_expansion(engine, tmp_path):
 def test_held_face_heats_a_bar_as_erfc(engine, tmp_path):
     """A long chain's left end held at T0 + 100 K from t = 0: the temperature along it follows
     T0 + 100 erfc(x / (2 sqrt(D t))), D = kappa / (rho C), within 1 % of the jump (the issue's
-    bound; the lattice's error is O((r0 / sqrt(D t))^2), forward Euler's O(dt / t))."""
+    bound; the lattice's error is O((r0 / sqrt(D t))^2), forward Euler's O(dt / t): measured
+    1.9e-4 on both engines)."""
     case = Case.from_dict({
         "name": "thermal_chain", "material": CALCITE, "lattice": {"kind": "chain", "r0": R0},
         "interaction": {"law": "alpha", "breaking": False}, "geometry": {"bodies": [{"name": "bar", "size": [20e-3]}]},
@@ -192,7 +194,7 @@ def test_verify_passes_on_a_thermal_fracture_case(tmp_path):
 def test_held_plate_heated_carries_the_plane_stress_thermal_stress(engine, tmp_path):
     """A plate held on all four faces and heated uniformly by P_d: after relaxing, its interior
     carries -E alpha dT / (1 - nu) in x and y (plane stress, nu = 1/3 of the alpha lattice),
-    within 1 % (the issue's bound; the relaxation's residual is ~1e-9 of it)."""
+    within 1 % (the issue's bound; measured 2e-11 to 4e-11 on both engines)."""
     import json
 
     from hlpm_lammps.analysis.thermal import particle_stress
@@ -264,10 +266,63 @@ def test_thermal_run_resumes_as_an_uninterrupted_one(engine, monkeypatch, tmp_pa
         run_case(c, engine, tmp_path / "cut", progress=False, **({"chunks": 8} if engine == "lammps" else {}))
     assert 0 < stopped.value.step < full["n_steps"]
     monkeypatch.undo()
-    again, _ = resume_case(tmp_path / "cut", progress=False)
+    if engine == "lammps":  # a new process, as `hlpm resume` after a stop is: the plugin loads before the restart
+        import json
+        import subprocess
+
+        from conftest import BIN, hlpm_env
+
+        p = subprocess.run([str(BIN / "hlpm"), "resume", str(tmp_path / "cut"), "--quiet"], capture_output=True,
+                           text=True, env=hlpm_env())
+        assert p.returncode == 0, p.stderr[-2000:]
+        again = json.loads((tmp_path / "cut" / "summary.json").read_text())
+    else:
+        again, _ = resume_case(tmp_path / "cut", progress=False)
     assert again["complete"] and again["bonds_broken"] == full["bonds_broken"] > 10
     logs = [(tmp_path / d / "broken_bonds.dat").read_text() for d in ("full", "cut")]
     assert logs[0] == logs[1]
     last = [last_frame(tmp_path / d / "dump.lammpstrj")[2] for d in ("full", "cut")]
     assert np.max(np.abs(last[0]["d_T"] - last[1]["d_T"])) <= 1e-12 * np.ptp(last[0]["d_T"])
     assert np.array_equal(last[0]["v_fd"], last[1]["v_fd"])  # i_nb0 restored too
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_source_time_table(engine, tmp_path):
+    """thermal.source_table ramps the microwave up, then halves it: a free plate's temperature is
+    T0 + sum over the heat steps of P_d f(t_k) dt / (rho C), t_k = (k - 1) dt the step's start
+    (forward Euler with the rate at the step's start), to 1e-9 of the rise on both engines."""
+    P, dt = 1.0e10, 2e-5
+    table = [[0.0, 0.0], [5e-4, 1.0], [1e-3, 0.5]]
+    case = plate_case((0.6e-3, 0.5e-3), thermal={"P_d": P, "relax_steps": 20, "dt": dt, "source_table": table},
+                      duration=1.2e-3)
+    run_case(case, engine=engine, outdir=tmp_path / "run", progress=False)
+    T = last_frame(tmp_path / "run" / "dump.lammpstrj")[2]["d_T"]
+    n = build_model(case).thermal.n_thermal
+    f = np.interp(np.arange(n) * dt, [r[0] for r in table], [r[1] for r in table])
+    rise = P / (CALCITE["rho"] * CALCITE_HEAT["C"]) * dt * f.sum()
+    assert rise > 0 and np.max(np.abs(T - (293.15 + rise))) < 1e-9 * rise
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_cubic_block_with_a_phase_heats_as_its_phases_absorb(engine, tmp_path):
+    """A cubic_fd block (two bond shells) with a pyrite cylinder absorbing P_d, insulated from the
+    calcite by a conductivity of ~0 in both (nu = 1/4, the cubic alpha lattice's): each phase's temperature rises at its own
+    P_d / (rho C) (the calcite's stays), to 1e-9; the 3D deck and the phase-pair bond types of
+    both shells on both engines."""
+    P, dt = 1.0e10, 2e-5
+    tiny = {"kappa": 1e-12}
+    case = Case.from_dict({
+        "name": "thermal_block", "material": {**CALCITE, "nu": 0.25}, "lattice": {"kind": "cubic_fd", "r0": R0},
+        "interaction": {"law": "alpha", "breaking": False},
+        "geometry": {"bodies": [{"name": "block", "size": [8 * R0, 8 * R0, 4 * R0]}]},
+        "thermal": {**CALCITE_HEAT, **tiny, "relax_steps": 20, "dt": dt},
+        "phases": [{"name": "pyrite", "circles": [[4 * R0, 4 * R0, 2.5 * R0]], "material": {**PYRITE, "nu": 0.25},
+                    "thermal": {**PYRITE_HEAT, **tiny, "P_d": P}}],
+        "protocol": {"duration": 4e-4}, "outputs": {"dump_every": 100000}})
+    m = build_model(case)
+    assert len(m.bond_types) == 6 and m.thermal.phase.sum() > 10  # 2 shells x 3 phase pairs
+    run_case(case, engine=engine, outdir=tmp_path / "run", progress=False)
+    T = last_frame(tmp_path / "run" / "dump.lammpstrj")[2]["d_T"]
+    t = m.thermal.n_thermal * dt
+    expect = np.where(m.thermal.phase == 1, 293.15 + P / (PYRITE["rho"] * PYRITE_HEAT["C"]) * t, 293.15)
+    assert np.max(np.abs(T - expect)) < 1e-9 * (expect.max() - 293.15)

@@ -26,7 +26,7 @@ def thermal_metrics(rundir, info, series, log):
     th = info["thermal"]
     arrays = _arrays(rundir, info)
     phase, boundary = arrays["phase"], arrays["grain_boundary"]
-    out = {"max_temperature_K": float(np.max(series["c_Tmax"])),
+    out = {"max_temperature_K": float(np.max(series["c_Tmax"])),  # of the particles not burned
            "heating_time_s": float(th["n_thermal"] * th["dt_thermal_s"]),
            "time_of_first_break_s": float(heating_time(log[:, 0].min(), th)) if len(log) else None,
            "burned_fraction": float(series["c_nburn"][-1]) / max(int(np.sum(arrays["T_burn"] > 0)), 1)}
@@ -52,7 +52,7 @@ def relaxation_check(series, info):
     of a thermal step's relaxation (series rows come once a thermal step) over a force scale, on
     the rows whose relaxation broke no bond (a breaking row is dynamic).  The scale: the weakest
     bond's failure force when bonds break, else the force of the stiffest bond held against the
-    largest heating, k r0 |alpha| (T_max - T0)."""
+    largest heating, k r0 |alpha| (T_max - T0) (a strain of 1e-9 at least)."""
     th = info["thermal"]
     broken = np.asarray(series[info["series_columns"][3]], float)
     quiet = np.r_[False, np.diff(broken) == 0]
@@ -60,7 +60,9 @@ def relaxation_check(series, info):
     scale = th["failure_force_N"]
     if scale is None:
         rise = max(float(np.max(series["c_Tmax"])) - th["T0_K"], 1.0)
-        scale = max(info["k_N_per_m"]) * info["r0_m"] * max(max(abs(a) for a in th["alpha_per_K"]), 1e-30) * rise
+        # a strain of 1e-9 at least: without expansion there is no thermal force to compare with
+        strain = max(max(abs(a) for a in th["alpha_per_K"]) * rise, 1e-9)
+        scale = max(info["k_N_per_m"]) * info["r0_m"] * strain
     value = float(fres.max() / scale) if fres.size else 0.0
     return value, RELAX_TOL, "largest residual force at the end of a relaxation without breaks / force scale"
 

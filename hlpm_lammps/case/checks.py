@@ -124,10 +124,20 @@ def thermal_model(case):
     if case.protocol.duration is None:
         fail("thermal: protocol.duration (the heating time, s) is required; n_steps follows from "
              "thermal.dt and thermal.relax_steps")
+    burns = [h.T_burn for h in [case.thermal] + [p.thermal for p in case.phases] if h.T_burn is not None]
+    if burns and not case.interaction.breaking:
+        fail("thermal: T_burn needs interaction.breaking = true (a burning particle's bonds break)")
+    from ..errors import CaseError
+    from ..laws import make_law
+
     for i, phase in enumerate(case.phases):
         m = phase.material.material()
         if case.interaction.breaking and m.failure_strain is None:
             fail(f"phases.{i}.material: breaking needs sigma_ts or eps_max")
+        try:  # the law maps the phase's material onto the lattice too
+            make_law(m, case.lattice, case.interaction, m.failure_strain if case.interaction.breaking else None)
+        except CaseError as exc:
+            fail(f"phases.{i}.{exc}".replace("{", "{{").replace("}", "}}"))
 
 
 #: the order the model builder met them, but the law's mapping after the checks its table sampling

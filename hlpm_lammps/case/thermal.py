@@ -69,7 +69,8 @@ class ThermalBoundarySpec(Spec):
     kind: Choice(BOUNDARY_KINDS, REQUIRED, "fixed (held at T), flux (q into the face), convection "
                                           "(h (T_gas - T) into the face)")
     where: Annotated[str | tuple[float, ...], BeforeValidator(_where),
-                     _field(REQUIRED, "face name, box [xlo, xhi, ylo, yhi(, zlo, zhi)] (m) or \"all\"")]
+                     _field(REQUIRED, "face name, box [xlo, xhi, ylo, yhi(, zlo, zhi)] (m) or \"all\" "
+                                      "(flux and convection: a face)")]
     T: Num(None, "fixed: the temperature held, K", positive=True)
     q: Num(None, "flux: heat flux into the face, W/m^2 (a particle takes q times its face area)")
     h: Num(None, "convection: heat transfer coefficient, W/(m^2 K)", positive=True)
@@ -84,6 +85,9 @@ class ThermalBoundarySpec(Spec):
         for key in {"T", "q", "h", "T_gas"} - set(need):
             if getattr(self, key) is not None:
                 fail(f"{{loc}}.{key}: not used by kind = '{self.kind}'")
+        if self.kind != "fixed" and (not isinstance(self.where, str) or self.where == "all"):
+            fail(f"{{loc}}.where = {self.where!r}: a {self.kind} boundary acts on a face (left, right, bottom, top, "
+                 "back, front): its particles' face area carries the heat")
         return self
 
 
@@ -104,12 +108,23 @@ class ThermalSpec(HeatSpec):
     interface_strength: Num(None, "tensile strength of a bond joining two phases, Pa (default: the "
                                   "weaker phase's failure strain)", positive=True)
     boundaries: Items(ThermalBoundarySpec, "[[thermal.boundaries]]")
+    source_table: Annotated[tuple[tuple[float, float], ...], BeforeValidator(_rows(2, "[t (s), factor] pairs")),
+                            WithJsonSchema({"type": "array", "items": vector_schema((2,))}),
+                            _field((), "the sources' time table: [heating time t (s), factor] pairs, t increasing; every "
+                                       "source (P_d, fluxes) times the factor at each heat step's start, linear "
+                                       "between, constant beyond (default: constant sources)")]
 
     @model_validator(mode="after")
     def _gas(self):
-        gases = {b.T_gas for b in self.boundaries if b.kind == "convection"}
+        t = [r[0] for r in self.source_table]
+        if any(b <= a for a, b in zip(t, t[1:])):
+            fail("{loc}.source_table: the times must increase")
+        if any(r[1] < 0 for r in self.source_table):
+            fail("{loc}.source_table: the factors must be >= 0")
+        gases = {(b.T_gas, b.h) for b in self.boundaries if b.kind == "convection"}
         if len(gases) > 1:
-            fail("{loc}.boundaries: one gas temperature per case (convection boundaries differ in T_gas)")
+            fail("{loc}.boundaries: one gas per case (convection boundaries differ in T_gas or h; a burned "
+                 "particle's neighbours face that gas)")
         return self
 
 

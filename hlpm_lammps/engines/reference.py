@@ -156,9 +156,10 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
     G = None if th is None else np.asarray(th.G)
     temperatures = (lambda: None) if th is None else (lambda: field.thermal.T)  # noqa: E731
 
-    def heat():  # one thermal step at the start of each block of relax_steps steps (fix hlpm/conduct)
+    def heat(step):  # one thermal step at the start of each block of relax_steps steps (fix hlpm/conduct)
         c = st.cond
         c.pairs, c.g = field.bonds.pairs, G[field.bonds.btype]  # a broken bond conducts nothing
+        c.source = th.source * th.source_factor(step)  # the sources' time table (fix hlpm/conduct's scale)
         c.step(th.dt)
         field.thermal.update(c.T)
 
@@ -199,7 +200,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
     for step in range(start + 1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
         st.step = step
         if th is not None and (step - 1) % th.relax_steps == 0:
-            heat()
+            heat(step)
         st.v += dtfm * st.f
         st.x += dt * st.v
         if model.breaking and step % model.break_every == 0:

@@ -35,8 +35,9 @@ class SeriesReporter:
         th = state.field.thermal
         if th is not None:
             n = m.n_particles
-            vals.update({"v_theat": float(m.thermal.time(state.step)), "c_Tmax": float(th.T.max()),
-                         "c_nburn": int(th.burned().sum()),
+            burned = th.burned()
+            vals.update({"v_theat": float(m.thermal.time(state.step)), "c_Tmax": float(np.max(th.T * ~burned)),
+                         "c_nburn": int(burned.sum()),
                          "c_fres": float(np.sqrt(np.max(np.sum(f[:n] * f[:n], axis=1))))})
         for name, j, x0 in self._probes:
             for a, ax in enumerate(self._axes):

@@ -111,7 +111,7 @@ def thermal_columns(model):
         return []
     return [Column("v_theat", "time", "heating time ceil(step / relax_steps) dt_thermal",
                    _variable("theat", f"ceil(step/{th.relax_steps})*{th.dt!r}")),
-            Column("c_Tmax", "temperature", "highest particle temperature"),
+            Column("c_Tmax", "temperature", "highest temperature of a particle that has not burned"),
             Column("c_nburn", "count", "particles at or past their burning temperature"),
             Column("c_fres", "force", "largest force on a particle (relaxation residual)")]
 
@@ -120,9 +120,9 @@ def thermal_commands(model):
     """The deck's computes of thermal_columns."""
     if model.thermal is None:
         return []
-    return ["variable        Tatom atom d_T",
+    return ["variable        burnt atom (d_Tb>0)*(d_T>=d_Tb)",
+            "variable        Tatom atom d_T*(1-v_burnt)  # a burned particle is gone: not the hottest one",
             "compute         Tmax all reduce max v_Tatom",
-            "variable        burnt atom (d_Tb>0)*(d_T>=d_Tb)",
             "compute         nburn all reduce sum v_burnt",
             "variable        fnorm atom sqrt(fx*fx+fy*fy+fz*fz)",
             "compute         fres all reduce max v_fnorm"]

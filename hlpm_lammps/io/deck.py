@@ -311,15 +311,18 @@ def resume_deck(text, step):
     plugin's counts come from it), no velocity set-up and no initial bond count; fix hlpm/break's
     log and the dumps appended from step + 1 on, the series rows into RESUMED_SERIES (LAMMPS
     repeats a file's header and the start row when it appends)."""
+    lines = text.splitlines()
+    plugin = [ln for ln in lines if ln.split()[:2] == ["plugin", "load"]]
     out, peratom = [], []
-    for line in text.splitlines():
+    for line in lines:
         w = line.split()
         if w[:1] == ["fix"] and len(w) > 3 and w[3] == "property/atom":
             peratom.append(line)  # re-specified after read_restart, which then restores their values
             continue
+        if w[:2] == ["plugin", "load"]:
+            continue  # loaded before read_restart: the restart may name the plugin's styles (bond_style hlpm/thermal)
         if w[:1] == ["read_data"]:
-            out.append(f"read_restart    {CHECKPOINT}")
-            out += peratom
+            out += plugin + [f"read_restart    {CHECKPOINT}"] + peratom
             continue
         elif (w[:1] == ["velocity"] and "set" in w) or w[:2] == ["variable", "nbintact"] or line.startswith("run             0 post no") \
                 or (w[:1] == ["set"] and "i_nb0" in w) or line.endswith(thermal_deck.START):

@@ -75,6 +75,8 @@ def commands(model):
     G = " ".join(repr(g) for g in th.G)
     extra = (" source d_Q" if np.any(th.source) else "") + (
         f" convection d_hA {th.gas_T!r}" if np.any(th.hA) or np.any(th.hA_exposed) else "")
+    if th.source_table:
+        extra += f" scale {len(th.source_table)} " + " ".join(f"{t!r} {f!r}" for t, f in th.source_table)
     lines.append(f"fix             conduct {group} hlpm/conduct {th.relax_steps} {th.dt!r} d_mC {G}{extra}")
     return "\n".join(lines)
 

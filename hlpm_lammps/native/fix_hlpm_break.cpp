@@ -781,7 +781,8 @@ class FixHlpmSum : public Fix {
   }
 };
 
-// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q] [convection hA T_gas]: thermal
+// fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q] [convection hA T_gas]
+//     [scale N t1 f1 ... tN fN]: thermal
 // conduction along the bonds (docs/physics.md#thermal-lattice).  At the start of every block of
 // Nevery mechanical steps, i.e. in initial_integrate of steps 1, Nevery+1, 2 Nevery+1, ... (the
 // steps n with (n - 1) % Nevery == 0, n the new step's number), each atom of the group advances
@@ -795,8 +796,11 @@ class FixHlpmSum : public Fix {
 // times the atom's volume), hA (W/K) each atom's convection to a gas at T_gas (K; a face exposed
 // to a fire: h_c times its tributary area).  mC, Q and hA are numbers or per-atom properties
 // d_name (fix property/atom d_name; mC then > 0 on every atom of the group), so that one fix
-// carries every flux of a step from the same temperatures (two fixes would split the step).  The
-// reference engine's kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares
+// carries every flux of a step from the same temperatures (two fixes would split the step).
+// scale: the sources' time table; heat step k (k = 1, 2, ...) multiplies every Q by f(t), t =
+// (k - 1) dt the heating time at its start, f linear between the points (t increasing, s) and
+// constant beyond them (a microwave switched on and off; forward Euler takes the rate at the
+// step's start).  The reference engine's kernel is hlpm_lammps/thermal.py's Conduction; tests/test_thermal.py compares
 // the two.
 class FixHlpmConduct : public Fix {
  public:
@@ -816,6 +820,16 @@ class FixHlpmConduct : public Fix {
       if (std::strcmp(arg[k], "convection") == 0 && k + 2 < narg) {
         value(arg[++k], hA, hA_name);
         gas = std::atof(arg[++k]);
+        continue;
+      }
+      if (std::strcmp(arg[k], "scale") == 0 && k + 1 < narg) {
+        int n = std::atoi(arg[++k]);
+        if (n < 1 || k + 2 * n >= narg) error->all(FLERR, "fix hlpm/conduct: scale N t1 f1 ... tN fN");
+        for (int p = 0; p < n; p++) {
+          scale_t.push_back(std::atof(arg[++k]));
+          scale_f.push_back(std::atof(arg[++k]));
+          if (p && scale_t[p] <= scale_t[p - 1]) error->all(FLERR, "fix hlpm/conduct: scale times must increase");
+        }
         continue;
       }
       G.push_back(std::atof(arg[k]));
@@ -859,9 +873,10 @@ class FixHlpmConduct : public Fix {
     if (force->newton_bond) comm->reverse_comm(this);  // the ghosts' shares to their owners
     int *mask = atom->mask;
     double *Q = per_atom(source_name), *H = per_atom(hA_name), *M = per_atom(mC_name);
+    double factor = source_factor(((update->ntimestep - 1) / nevery) * dt);
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      double q = Q ? Q[i] : source, h = H ? H[i] : hA, c = M ? M[i] : mC;
+      double q = factor * (Q ? Q[i] : source), h = H ? H[i] : hA, c = M ? M[i] : mC;
       if (c <= 0.0) error->one(FLERR, "fix hlpm/conduct: heat capacity d_{} <= 0 on atom {}", mC_name, atom->tag[i]);
       T[i] += dt * (heat[i] + q + h * (gas - T[i])) / c;
     }
@@ -892,6 +907,21 @@ class FixHlpmConduct : public Fix {
 
  private:
   double dt, mC, source, hA, gas;
+  std::vector<double> scale_t, scale_f;  // the sources' time table (heating time s, factor)
+
+  // the sources' factor at heating time t (the start of this heat step): linear between the
+  // table's points, constant beyond them, 1 without a table
+  double source_factor(double t) const
+  {
+    int n = (int) scale_t.size();
+    if (!n) return 1.0;
+    if (t <= scale_t[0]) return scale_f[0];
+    if (t >= scale_t[n - 1]) return scale_f[n - 1];
+    int p = (int) (std::upper_bound(scale_t.begin(), scale_t.end(), t) - scale_t.begin());
+    double w = (t - scale_t[p - 1]) / (scale_t[p] - scale_t[p - 1]);
+    return scale_f[p - 1] + w * (scale_f[p] - scale_f[p - 1]);
+  }
+
   std::string source_name, hA_name, mC_name;  // per-atom properties in place of the numbers
 
   static void value(const char *arg, double &number, std::string &name)
