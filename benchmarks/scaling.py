@@ -1,0 +1,235 @@
+"""How the cost grows with size (issue 13): LAMMPS loop seconds per atom-step of 2D alpha lattices
+from ~1e4 to ~1e6 particles and their memory per particle, a ~1e6-particle 3D cubic_fd lattice
+serial and under ``mpiexec -n 2``, the analysis time over the run time of a set of shipped cases
+that covers every metric, alpha_beta over alpha on one lattice, the driver checks' share of the
+loop with compression failure on, and a ~1e6-particle 2D fracture run end to end (hlpm run and
+hlpm report: wall time, peak memory, output size).
+
+Loop times come from LAMMPS' own "Loop time of" lines (start-up and the final write excluded);
+memory from its "Per MPI rank memory allocation" line.  The machine is shared: every figure is
+taken in this one run, and the goals are ratios.
+
+Usage: python benchmarks/scaling.py [--quick]      Last line of output: one JSON object.
+"""
+
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from importlib import resources
+from pathlib import Path
+
+from hlpm_lammps import build_model, load_case
+from hlpm_lammps.case import Case
+from hlpm_lammps.engines.lammps import write_deck
+from hlpm_lammps.io.lammps_data import write_data
+
+BIN = Path(sys.executable).parent
+DY = math.sqrt(3) / 2 * 1e-3
+WORK_ATOM_STEPS = 4e8  # atom-steps per timed 2D run (~10-20 s of loop)
+ANALYSIS_CASES = ("wave_1d_dynamic", "spall_short_flyer", "poisson_fracture_021", "nylon66_indentation",
+                  "epoxy_plate_holes", "vinylester_punch_shear", "fire_uncoated")  # every metric, 2D and 3D
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def plate_case(n, n_steps, law="alpha", nu=1 / 3, extra=()):
+    """A square-ish 2D triangular plate of ~n particles (r0 = 1 mm), loaded by a 20 MPa traction
+    that breaks nothing (fix hlpm/break checks every bond every step and finds none)."""
+    cols = int(round(math.sqrt(n * DY / 1e-3)))
+    rows = int(round(n / cols))
+    path = resources.files("hlpm_lammps.cases").joinpath("wave_2d_dynamic.toml")
+    return load_case(str(path), [
+        f"geometry.bodies.0.size=[{(cols - 1) * 1e-3}, {(rows - 1) * DY * 1.00001}]", f"interaction.law='{law}'",
+        f"material.nu={nu}", f"protocol.n_steps={n_steps}", f"outputs.dump_every={n_steps}",
+        "outputs.series_every=100", "outputs.thermo_every=100000", "interaction.breaking=true",
+        "loads.0.stress=20.0e6", *extra])
+
+
+def cube_case(side, n_steps):
+    """A side^3 cubic_fd block (r0 = 1 mm), a 20 MPa traction on its left face, breaking on."""
+    L = (side - 1) * 1e-3
+    return Case.from_dict({
+        "name": "scaling_cube", "material": {"E": 3.0e9, "nu": 0.25, "rho": 1140.0, "sigma_ts": 60.0e6},
+        "lattice": {"kind": "cubic_fd", "r0": 1e-3}, "interaction": {"law": "alpha", "breaking": True},
+        "geometry": {"bodies": [{"name": "block", "size": [L, L, L]}]},
+        "loads": [{"name": "push", "kind": "traction", "where": "left", "stress": 20.0e6}],
+        "protocol": {"n_steps": n_steps},
+        "outputs": {"dump_every": n_steps, "series_every": 100, "thermo_every": 100000}})
+
+
+def make_deck(work, name, case):
+    model = build_model(case)
+    d = work / name
+    d.mkdir()
+    write_data(model, d / "data.lmp")
+    write_deck(model, d)
+    return model, d
+
+
+def lmp(d, ranks=1):
+    """Run d/in.lmp with plain lmp (under mpiexec with ranks > 1); returns (loop s, MB per rank)."""
+    cmd = [str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.bench", "-screen", "none"]
+    if ranks > 1:
+        cmd = [str(BIN / "mpiexec"), "-n", str(ranks)] + cmd
+    subprocess.run(cmd, cwd=d, check=True)
+    text = (d / "log.bench").read_text()
+    loop = sum(float(x) for x in re.findall(r"^Loop time of ([0-9.eE+-]+) on", text, re.M)
+               if x)  # the deck's one run (run 0 post no has a loop of ~0)
+    mem = [float(m) for m in re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = [0-9.eE+-]+ \| ([0-9.eE+-]+) \|",
+                                         text)]
+    return loop, max(mem) if mem else float("nan")
+
+
+def sizes_2d(work, sizes):
+    rows = []
+    for n in sizes:
+        steps = int(min(20000, max(200, WORK_ATOM_STEPS / n)))
+        model, d = make_deck(work, f"plate_{n}", plate_case(n, steps))
+        loop, mb = lmp(d)
+        per = loop / (model.n_particles * steps)
+        rows.append({"particles": model.n_particles, "steps": steps, "loop_s": loop, "s_per_atom_step": per,
+                     "memory_kB_per_particle": mb * 1024 / model.n_particles})
+        log(f"2D {model.n_particles}: {per:.3e} s per atom-step, {rows[-1]['memory_kB_per_particle']:.2f} kB per particle")
+    return rows
+
+
+def cube_mpi(work, side, steps):
+    model, d = make_deck(work, "cube", cube_case(side, steps))
+    out = {"particles": model.n_particles, "bonds": model.n_bonds, "steps": steps}
+    for ranks in (1, 2):
+        loop, mb = lmp(d, ranks)
+        out[f"loop_s_{ranks}"] = loop
+        out[f"memory_MB_per_rank_{ranks}"] = mb
+    out["speedup"] = out["loop_s_1"] / out["loop_s_2"]
+    log(f"3D {model.n_particles}: serial {out['loop_s_1']:.2f} s, 2 ranks {out['loop_s_2']:.2f} s, x{out['speedup']:.2f}")
+    return out
+
+
+def analysis_ratios(work, names):
+    from hlpm_lammps.analysis.run import analyse
+    from hlpm_lammps.runner import run_case
+
+    out = {}
+    for name in names:
+        case = load_case(str(resources.files("hlpm_lammps.cases").joinpath(f"{name}.toml")))
+        rundir = work / f"case_{name}"
+        _, result = run_case(case, engine="lammps", outdir=rundir, progress=False)
+        t = time.perf_counter()
+        analyse(rundir)
+        a = time.perf_counter() - t
+        out[name] = {"loop_s": result.wall_s, "analysis_s": a, "ratio": a / result.wall_s}
+        log(f"{name}: loop {result.wall_s:.2f} s, analysis {a:.2f} s, ratio {a / result.wall_s:.3f}")
+    return out
+
+
+def angles_ratio(work, n, steps):
+    loops = {}
+    for law, nu in (("alpha", 1 / 3), ("alpha_beta", 0.21)):
+        model, d = make_deck(work, f"law_{law}", plate_case(n, steps, law, nu))
+        loops[law] = lmp(d)[0] / (model.n_particles * steps)
+    log(f"alpha_beta over alpha (throughput): {loops['alpha'] / loops['alpha_beta']:.3f}")
+    return loops["alpha"] / loops["alpha_beta"]
+
+
+def driver_checks(work, n, steps):
+    """The loop with the compression check on: the share of its wall time the driver's checks take."""
+    from hlpm_lammps.engines import lammps as eng
+    from hlpm_lammps.runner import run_case
+
+    spent = {"s": 0.0}
+    original = eng._DriverChecks.__call__
+
+    def timed(self, step):
+        t = time.perf_counter()
+        try:
+            return original(self, step)
+        finally:
+            spent["s"] += time.perf_counter() - t
+
+    eng._DriverChecks.__call__ = timed
+    try:
+        case = plate_case(n, steps, extra=("interaction.eps_compression=0.05", "interaction.break_every=10"))
+        _, result = run_case(case, engine="lammps", outdir=work / "checks", progress=False)
+    finally:
+        eng._DriverChecks.__call__ = original
+    log(f"driver checks: {spent['s']:.2f} s of a {result.wall_s:.2f} s loop")
+    return spent["s"] / result.wall_s
+
+
+PEAK = ("import resource, subprocess, sys; p = subprocess.run(sys.argv[1:]); "
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(p.returncode)")
+
+
+def measured(cmd):
+    """Run cmd under a fresh Python whose only child it is: (completed process, peak RSS MB of cmd)."""
+    p = subprocess.run([sys.executable, "-c", PEAK, *cmd], capture_output=True, text=True)
+    *rest, last = p.stderr.rstrip().splitlines() or ["0"]
+    p.stderr = "\n".join(rest)
+    return p, float(last) / 1024  # Linux: ru_maxrss in kB
+
+
+def fracture_1e6(work, n, steps):
+    """A ~n-particle plate pulled apart at 60 m/s from both ends (the fronts strain it past
+    eps_max = 0.02 near each end), through `hlpm run` and `hlpm report`."""
+    cols = int(round(math.sqrt(n * DY / 1e-3)))
+    rows = int(round(n / cols))
+    path = resources.files("hlpm_lammps.cases").joinpath("epoxy_plate_holes.toml")
+    case = str(path)
+    sets = [f"geometry.bodies.0.size=[{(cols - 1) * 1.5e-3}, {(rows - 1) * DY * 1.5 * 1.00001}]",
+            "geometry.bodies.0.random_holes.area_fraction=0.0", f"protocol.n_steps={steps}",
+            f"outputs.dump_every={steps}", "outputs.series_every=100", "outputs.thermo_every=100000",
+            "loads.0.velocity=[0.0, 60.0, 0.0]", "loads.1.velocity=[0.0, -60.0, 0.0]"]
+    out = work / "fracture"
+    args = ["run", case, "--out", str(out), "--quiet", "--allow-large"] + [a for s in sets for a in ("--set", s)]
+    t = time.perf_counter()
+    p, peak = measured([str(BIN / "hlpm"), *args])
+    run_s = time.perf_counter() - t
+    if p.returncode != 0:
+        raise RuntimeError(p.stderr[-2000:])
+    summary = json.loads(p.stdout.strip().splitlines()[-1])
+    t = time.perf_counter()
+    rep, report_peak = measured([str(BIN / "hlpm"), "report", str(out), "--out", str(work / "report")])
+    report_s = time.perf_counter() - t
+    if rep.returncode != 0:
+        raise RuntimeError(rep.stderr[-2000:])
+    size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file()) / 1e6
+    res = {"particles": summary["n_particles"], "steps": summary["n_steps"], "bonds_broken": summary["bonds_broken"],
+           "run_wall_s": run_s, "loop_s": summary["wall_s"], "report_wall_s": report_s, "peak_memory_MB": peak,
+           "report_peak_memory_MB": report_peak,
+           "output_MB": size, "health_ok": summary["health"]["ok"]}
+    log(f"fracture {res['particles']}: run {run_s:.1f} s (loop {summary['wall_s']:.1f} s), report {report_s:.1f} s, "
+        f"{res['bonds_broken']} broken, peak {peak:.0f} MB (report {report_peak:.0f} MB), output {size:.0f} MB")
+    return res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="fewer sizes and steps (~25 minutes here)")
+    args = ap.parse_args()
+    work = Path(tempfile.mkdtemp(prefix="hlpm-scaling-"))
+    sizes = (1e4, 1e5, 1e6) if args.quick else (1e4, 1e5, 3e5, 1e6, 2e6)
+    rows = sizes_2d(work, [int(n) for n in sizes])
+    big = [r["s_per_atom_step"] for r in rows if r["particles"] >= 0.9e5]
+    cube = cube_mpi(work, 100, 100 if args.quick else 300)
+    ratios = analysis_ratios(work, ANALYSIS_CASES)
+    ab = angles_ratio(work, int(1e5), 1000 if args.quick else 4000)
+    checks = driver_checks(work, int(1e5), 1000 if args.quick else 4000)
+    frac = fracture_1e6(work, int(1e6), 1000 if args.quick else 3000)
+    out = {"sizes_2d": rows, "cube_3d": cube, "analysis": ratios, "fracture_1e6": frac,
+           "cost_flatness": max(big) / min(big),
+           "cost_1e4_over_1e6": rows[0]["s_per_atom_step"] / rows[-1]["s_per_atom_step"],
+           "analysis_over_run_max": max(r["ratio"] for r in ratios.values()),
+           "alpha_beta_over_alpha": ab, "mpi2_speedup_3d": cube["speedup"], "driver_checks_fraction": checks,
+           "fracture_1e6_wall_s": frac["run_wall_s"] + frac["report_wall_s"]}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
