@@ -89,6 +89,16 @@ namespace {
 constexpr double TIE = 1e-9;     // relative window of the stretch measure s within which candidates tie
 constexpr double STEP = 1e-6;    // central-difference displacement, in arm lengths
 
+// the per-atom property d_name (fix property/atom d_name, one double per atom), or an error naming
+// the style that needs it
+double *double_property(Atom *atom, Error *error, const std::string &name, const char *style)
+{
+  int flag, cols;
+  int index = atom->find_custom(name.c_str(), flag, cols);
+  if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "{} needs fix property/atom d_{} (ghost yes)", style, name);
+  return atom->dvector[index];
+}
+
 class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
 
 class FixHlpmBreak : public Fix {
@@ -326,10 +336,7 @@ class FixHlpmBreak : public Fix {
   double *per_atom(const std::string &name)
   {
     if (name.empty()) error->all(FLERR, "fix hlpm/break: burn and expose take per-atom properties d_name");
-    int flag, cols;
-    int index = atom->find_custom(name.c_str(), flag, cols);
-    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/break: no per-atom property d_{}", name);
-    return atom->dvector[index];
+    return double_property(atom, error, name, "fix hlpm/break");
   }
 
   void grow()
@@ -850,10 +857,7 @@ class FixHlpmConduct : public Fix {
   void initial_integrate(int) override
   {
     if ((update->ntimestep - 1) % nevery) return;  // ntimestep: the step now begun
-    int flag, cols;
-    int index = atom->find_custom("T", flag, cols);
-    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/conduct needs fix property/atom d_T ghost yes");
-    T = atom->dvector[index];
+    T = double_property(atom, error, "T", "fix hlpm/conduct");
     if (atom->nmax > nmax) {
       nmax = atom->nmax;
       memory->destroy(heat);
@@ -932,11 +936,7 @@ class FixHlpmConduct : public Fix {
 
   double *per_atom(const std::string &name)
   {
-    if (name.empty()) return nullptr;
-    int flag, cols;
-    int index = atom->find_custom(name.c_str(), flag, cols);
-    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "fix hlpm/conduct: no per-atom property d_{}", name);
-    return atom->dvector[index];
+    return name.empty() ? nullptr : double_property(atom, error, name, "fix hlpm/conduct");
   }
   std::vector<double> G;
   double *T = nullptr, *heat;
@@ -1124,13 +1124,7 @@ class BondHlpmThermal : public Bond {
     softf.assign(n, std::vector<double>());
   }
 
-  double *temperatures()
-  {
-    int flag, cols;
-    int index = atom->find_custom("T", flag, cols);
-    if (index < 0 || flag != 1 || cols != 0) error->all(FLERR, "bond_style hlpm/thermal needs fix property/atom d_T ghost yes");
-    return atom->dvector[index];
-  }
+  double *temperatures() { return double_property(atom, error, "T", "bond_style hlpm/thermal"); }
 };
 
 // fix hlpm/break's uses of bond_style hlpm/thermal (which has to be complete here)
