@@ -242,7 +242,6 @@ class ForceField:
             from .thermal import ThermalBonds
 
             self.thermal = ThermalBonds(self.bonds, model.thermal)
-        self.n_burned_bonds = 0
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
         self.released_driver = 0.0  # J: the part of it removed by the compression and angle checks
 
@@ -280,11 +279,9 @@ class ForceField:
             if th is not None and th.th.burns:  # fix hlpm/break's burn: every bond of a burned particle first
                 hot = th.burning(np.flatnonzero(b.btype == t))
                 if hot.size:
-                    pairs, energy, keep = self._break(x, hot, v, half_dt)
+                    pairs, _, keep = self._break(x, hot, v, half_dt)
                     th.expose(pairs)
                     broken.append(pairs)
-                    self.released += energy
-                    self.n_burned_bonds += len(pairs)
                     rsq = rsq[keep]
             if bt.r_break is None:
                 continue
@@ -297,15 +294,15 @@ class ForceField:
             else:
                 chosen = cand[mutual_picks(b.i[cand], b.j[cand], stretch[cand], self.n)]
             if chosen.size:
-                pairs, energy, keep = self._break(x, chosen, v, half_dt)
+                pairs, _, keep = self._break(x, chosen, v, half_dt)
                 broken.append(pairs)
-                self.released += energy
                 rsq = rsq[keep]
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
 
     def _break(self, x, index, v=None, half_dt=0.0):
         """Remove the bonds ``index`` and the angles on them, as fix bond/break does; returns
-        (their pairs, the energy (J) they take (break_bonds), the mask of the bonds kept)."""
+        (their pairs, the energy (J) they take (break_bonds), added to ``released``, the mask of
+        the bonds kept)."""
         b = self.bonds
         pairs = b.pairs[index]
         energy = float(np.sum(b.energy_of(x, index)))
@@ -317,6 +314,7 @@ class ForceField:
         energy += self.angles.remove_with_bonds(pairs, x, v, half_dt)
         if self.contact is not None:
             self.contact.invalidate()
+        self.released += energy
         return pairs, energy, keep
 
     def clip_angles(self, x, limits):
@@ -343,6 +341,5 @@ class ForceField:
         if hit.size == 0:
             return np.zeros((0, 2), np.int64)
         pairs, e, _ = self._break(x, hit)
-        self.released += e
         self.released_driver += e
         return pairs
