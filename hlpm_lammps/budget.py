@@ -96,8 +96,7 @@ def _thermal_steps(case):
     dt_safety r0^2 / (3 D) (the triangular lattice's explicit limit, below the chain's and the cubic
     one's), D = kappa / (rho C) the most diffusive phase's."""
     th = case.thermal
-    pairs = [(case.material.material(), th)] + [(p.material.material(), p.thermal) for p in case.phases]
-    D = max(h.kappa / (m.rho * h.C) for m, h in pairs)
+    D = max(h.kappa / (m.rho * h.C) for m, h in case.thermal_phases())
     dt = th.dt if th.dt is not None else th.dt_safety * case.lattice.r0 ** 2 / (3.0 * D)
     return int(math.ceil(case.protocol.duration / dt - 1e-9)) * th.relax_steps
 

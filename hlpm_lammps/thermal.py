@@ -106,6 +106,26 @@ def expanded_rest_lengths(r0, alpha, T, pairs, T_ref):
     return np.asarray(r0, float) * (1.0 + np.asarray(alpha, float) * dT)
 
 
+def heating_time(step, relax_steps, dt):
+    """The heating time (s) of mechanical steps: heat step k is taken at the start of step
+    (k - 1) R + 1, so steps (k - 1) R + 1 .. k R relax the lattice at time k dt (R relax_steps)."""
+    return np.ceil(np.asarray(step, float) / relax_steps) * dt
+
+
+def thermal_bond_state(r0, K, btype, pairs, T, alpha, soften, T_ref):
+    """(rest lengths, stiffnesses) of bonds (pairs, per-bond type btype, base r0 and K) at particle
+    temperatures T (K): r0 (1 + alpha_t (Tbar - T_ref)) and K f_t(Tbar), Tbar the mean of the two
+    ends, alpha and soften per bond type (bond_style hlpm/thermal's rule)."""
+    rest = expanded_rest_lengths(r0, np.asarray(alpha)[btype], T, pairs, T_ref)
+    Tbar = 0.5 * (T[pairs[:, 0]] + T[pairs[:, 1]])
+    K = np.array(K, float)
+    for t, table in enumerate(soften):
+        if table:
+            sel = btype == t
+            K[sel] *= soften_factor(table, Tbar[sel])
+    return rest, K
+
+
 def soften_factor(table, T):
     """E(T)/E of a bond type's table ((T K, factor), ...) at bond temperatures T: linear between
     the points, constant beyond them (bond_style hlpm/thermal's soften rule); 1 without a table."""
@@ -132,15 +152,7 @@ class ThermalBonds:
         """Rest lengths and stiffnesses of the intact bonds at temperatures T (K, per particle)."""
         b, th = self.bonds, self.th
         self.T = T
-        Tbar = 0.5 * (T[b.i] + T[b.j])
-        alpha = np.asarray(th.alpha)[b.btype]
-        b.r0 = self.base_r0 * (1.0 + alpha * (Tbar - th.T_ref))
-        f = np.ones(len(b.pairs))
-        for t, table in enumerate(th.soften):
-            if table:
-                sel = b.btype == t
-                f[sel] = soften_factor(table, Tbar[sel])
-        b.K = self.K0 * f
+        b.r0, b.K = thermal_bond_state(self.base_r0, self.K0, b.btype, b.pairs, T, th.alpha, th.soften, th.T_ref)
 
     def kept(self, keep):
         """The bonds ``keep`` (a mask) stayed: drop the others' base values."""

@@ -16,7 +16,7 @@ from .errors import CaseError
 from .laws import make_law
 from .laws.base import BondType
 from .loads import face_cell_area, select
-from .thermal import conductances, stable_dt
+from .thermal import conductances, heating_time, stable_dt
 
 
 @dataclass(frozen=True)
@@ -55,9 +55,8 @@ class ThermalModel:
         return float(np.interp(t, [r[0] for r in self.source_table], [r[1] for r in self.source_table]))
 
     def time(self, step):
-        """The heating time (s) a mechanical step belongs to: thermal step k is taken at the start
-        of step (k - 1) R + 1, so steps (k - 1) R + 1 .. k R relax the lattice at time k dt."""
-        return np.ceil(np.asarray(step, float) / self.relax_steps) * self.dt
+        """The heating time (s) a mechanical step belongs to (thermal.heating_time)."""
+        return heating_time(step, self.relax_steps, self.dt)
 
     @property
     def burns(self):
@@ -101,8 +100,7 @@ def build_bond_types(case, law, bonds, shell_type, phase):
     """(bond types, per-bond type, per-type (G, alpha, soften, (phase a, phase b))): one bond type
     per shell and phase pair present, the base material's own shells first."""
     spec, inter = case.lattice, case.interaction
-    materials = [case.material.material()] + [p.material.material() for p in case.phases]
-    heats = [case.thermal] + [p.thermal for p in case.phases]
+    materials, heats = zip(*case.thermal_phases())
     eps = [m.failure_strain if inter.breaking else None for m in materials]
     laws = [law] + [make_law(m, spec, inter, e) for m, e in zip(materials[1:], eps[1:])]
     G = [conductances(spec.kind, h.kappa, spec.r0, law.shells, spec.thickness, spec.area) for h in heats]
@@ -154,21 +152,12 @@ def _boundaries(case, positions, T0, source, hA):
     return held, gas, h_gas
 
 
-def _exposed_area(spec):
-    if spec.kind == "chain":
-        return spec.area
-    if spec.kind == "triangular":
-        return spec.r0 * spec.thickness
-    return spec.r0 * spec.r0
-
-
 def build_thermal(case, law, positions, bonds, shell_type, mass):
     """(ThermalModel, bond types, per-bond type, per-phase laws) of a case with [thermal]."""
     th, spec = case.thermal, case.lattice
     phase = _phase_of(case, positions)
     types, btype, extra, laws = build_bond_types(case, law, bonds, shell_type, phase)
-    heats = [th] + [p.thermal for p in case.phases]
-    materials = [case.material.material()] + [p.material.material() for p in case.phases]
+    materials, heats = zip(*case.thermal_phases())
     cell = np.array([potentials.particle_mass(m, spec) / m.rho for m in materials])  # m^3 per particle
     mC = np.array([m.rho * v * h.C for m, v, h in zip(materials, cell, heats)])[phase]
     source = np.array([h.P_d * v for h, v in zip(heats, cell)])[phase]
@@ -176,7 +165,8 @@ def build_thermal(case, law, positions, bonds, shell_type, mass):
     hA = np.zeros(len(positions))
     held, gas, h_gas = _boundaries(case, positions, T0, source, hA)
     T_burn = np.array([h.T_burn or 0.0 for h in heats])[phase]
-    hA_exposed = np.full(len(positions), h_gas * _exposed_area(spec))
+    # a removed neighbour leaves a face cell's share open: r0 h in 2D (a y face), r0^2 in 3D, A in 1D
+    hA_exposed = np.full(len(positions), h_gas * face_cell_area(spec.kind, spec, "top"))
     other = phase[bonds[:, 0]] != phase[bonds[:, 1]]
     boundary = np.zeros(len(positions), bool)
     boundary[bonds[other].ravel()] = True

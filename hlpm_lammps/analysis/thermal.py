@@ -13,8 +13,10 @@ def _arrays(rundir, info):
 
 
 def heating_time(step, th):
-    """The heating time (s) of mechanical steps (thermal_model.ThermalModel.time)."""
-    return np.ceil(np.asarray(step, float) / th["relax_steps"]) * th["dt_thermal_s"]
+    """The heating time (s) of mechanical steps, from model.json's thermal block (thermal.heating_time)."""
+    from ..thermal import heating_time as of_steps
+
+    return of_steps(step, th["relax_steps"], th["dt_thermal_s"])
 
 
 def thermal_metrics(rundir, info, series, log):
@@ -87,7 +89,7 @@ def particle_stress(rundir, info, frame):
     """(n, 2, 2) Pa: each specimen particle's bond virial stress in the frame, (1 / V) sum over its
     intact bonds of f r n n / 2 (V the cell's volume), f = k f(Tbar) (r - r_t) from the frame's
     temperatures, as bond_style hlpm/thermal computes it (2D lattices)."""
-    from ..thermal import soften_factor
+    from ..thermal import thermal_bond_state
     from .bonds import broken_bond_log, broken_index, data_bonds
 
     th, n = info["thermal"], info["n_particles"]
@@ -96,16 +98,12 @@ def particle_stress(rundir, info, frame):
     log = broken_bond_log(rundir)
     if len(log):
         keep[broken_index(pairs, log)] = False
-    t, i, j = types[keep] - 1, pairs[keep, 0] - 1, pairs[keep, 1] - 1
+    t, ij = types[keep] - 1, pairs[keep] - 1
+    i, j = ij[:, 0], ij[:, 1]
     _, _, cols = frame
     x = np.column_stack([cols["x"], cols["y"]])[:n]
-    T = cols["d_T"][:n]
-    Tbar = 0.5 * (T[i] + T[j])
-    rest = np.asarray(th["bond_r0_m"])[t] * (1.0 + np.asarray(th["alpha_per_K"])[t] * (Tbar - th["T0_K"]))
-    k = np.asarray(info["k_N_per_m"])[t]
-    for b, table in enumerate(th["soften"]):
-        if table:
-            k[t == b] *= soften_factor([tuple(r) for r in table], Tbar[t == b])
+    rest, k = thermal_bond_state(np.asarray(th["bond_r0_m"])[t], np.asarray(info["k_N_per_m"])[t], t, ij,
+                                 cols["d_T"][:n], th["alpha_per_K"], th["soften"], th["T0_K"])
     d = x[j] - x[i]
     r = np.linalg.norm(d, axis=1)
     e = d / r[:, None]

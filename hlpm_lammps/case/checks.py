@@ -124,7 +124,7 @@ def thermal_model(case):
     if case.protocol.duration is None:
         fail("thermal: protocol.duration (the heating time, s) is required; n_steps follows from "
              "thermal.dt and thermal.relax_steps")
-    burns = [h.T_burn for h in [case.thermal] + [p.thermal for p in case.phases] if h.T_burn is not None]
+    burns = [h.T_burn for _, h in case.thermal_phases() if h.T_burn is not None]
     if burns and not case.interaction.breaking:
         fail("thermal: T_burn needs interaction.breaking = true (a burning particle's bonds break)")
     from ..errors import CaseError

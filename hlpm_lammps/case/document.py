@@ -44,6 +44,11 @@ class Case(Spec):
     def bodies(self):
         return self.geometry.bodies
 
+    def thermal_phases(self):
+        """[(Material, HeatSpec)] of a thermal case, phase by phase: [material] with [thermal], then
+        each [[phases]] with its [phases.thermal]."""
+        return [(self.material.material(), self.thermal)] + [(p.material.material(), p.thermal) for p in self.phases]
+
     @model_validator(mode="after")
     def _consistent(self):
         if "impact" in self.outputs.metrics and self.impactor is None:
