@@ -7,35 +7,19 @@ Usage: python benchmarks/angles_cost.py [--steps N]     Last line: one JSON obje
 
 import argparse
 import json
-import math
 import subprocess
 import sys
 import tempfile
 import time
-from importlib import resources
 from pathlib import Path
 
-from hlpm_lammps import build_model, load_case
-from hlpm_lammps.engines.lammps import write_deck
-from hlpm_lammps.io.lammps_data import write_data
+from throughput import deck_of, lattice_case
 
 BIN = Path(sys.executable).parent
-DY = math.sqrt(3) / 2 * 1e-3
 
 
 def deck(work, law, nu, n_steps):
-    path = resources.files("hlpm_lammps.cases").joinpath("wave_2d_dynamic.toml")
-    c = load_case(str(path), [
-        f"geometry.bodies.0.size=[0.5, {199 * DY * 1.00001}]", f"interaction.law='{law}'", f"material.nu={nu}",
-        f"protocol.n_steps={n_steps}", f"outputs.dump_every={n_steps}", "outputs.series_every=100",
-        "outputs.thermo_every=1000", "loads.0.stress=20.0e6",
-    ])
-    m = build_model(c)
-    d = work / law
-    d.mkdir()
-    write_data(m, d / "data.lmp")
-    write_deck(m, d)
-    return m, d
+    return deck_of(work, law, lattice_case(501, 200, n_steps, law, nu))
 
 
 def timed(d):

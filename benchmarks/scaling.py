@@ -23,13 +23,11 @@ import time
 from importlib import resources
 from pathlib import Path
 
-from hlpm_lammps import build_model, load_case
+from hlpm_lammps import load_case
 from hlpm_lammps.case import Case
-from hlpm_lammps.engines.lammps import write_deck
-from hlpm_lammps.io.lammps_data import write_data
+from throughput import DY, deck_of, lattice_case
 
 BIN = Path(sys.executable).parent
-DY = math.sqrt(3) / 2 * 1e-3
 WORK_ATOM_STEPS = 4e8  # atom-steps per timed 2D run (~10-20 s of loop)
 ANALYSIS_CASES = ("wave_1d_dynamic", "spall_short_flyer", "poisson_fracture_021", "nylon66_indentation",
                   "epoxy_plate_holes", "vinylester_punch_shear", "fire_uncoated")  # every metric, 2D and 3D
@@ -40,16 +38,10 @@ def log(msg):
 
 
 def plate_case(n, n_steps, law="alpha", nu=1 / 3, extra=()):
-    """A square-ish 2D triangular plate of ~n particles (r0 = 1 mm), loaded by a 20 MPa traction
-    that breaks nothing (fix hlpm/break checks every bond every step and finds none)."""
+    """A square-ish 2D triangular plate of ~n particles (throughput.lattice_case: r0 = 1 mm, a
+    20 MPa traction that breaks nothing, so fix hlpm/break checks every bond every step)."""
     cols = int(round(math.sqrt(n * DY / 1e-3)))
-    rows = int(round(n / cols))
-    path = resources.files("hlpm_lammps.cases").joinpath("wave_2d_dynamic.toml")
-    return load_case(str(path), [
-        f"geometry.bodies.0.size=[{(cols - 1) * 1e-3}, {(rows - 1) * DY * 1.00001}]", f"interaction.law='{law}'",
-        f"material.nu={nu}", f"protocol.n_steps={n_steps}", f"outputs.dump_every={n_steps}",
-        "outputs.series_every=100", "outputs.thermo_every=100000", "interaction.breaking=true",
-        "loads.0.stress=20.0e6", *extra])
+    return lattice_case(cols, int(round(n / cols)), n_steps, law, nu, extra)
 
 
 def cube_case(side, n_steps):
@@ -62,15 +54,6 @@ def cube_case(side, n_steps):
         "loads": [{"name": "push", "kind": "traction", "where": "left", "stress": 20.0e6}],
         "protocol": {"n_steps": n_steps},
         "outputs": {"dump_every": n_steps, "series_every": 100, "thermo_every": 100000}})
-
-
-def make_deck(work, name, case):
-    model = build_model(case)
-    d = work / name
-    d.mkdir()
-    write_data(model, d / "data.lmp")
-    write_deck(model, d)
-    return model, d
 
 
 def lmp(d, ranks=1):
@@ -91,7 +74,7 @@ def sizes_2d(work, sizes):
     rows = []
     for n in sizes:
         steps = int(min(20000, max(200, WORK_ATOM_STEPS / n)))
-        model, d = make_deck(work, f"plate_{n}", plate_case(n, steps))
+        model, d = deck_of(work, f"plate_{n}", plate_case(n, steps))
         loop, mb = lmp(d)
         per = loop / (model.n_particles * steps)
         rows.append({"particles": model.n_particles, "steps": steps, "loop_s": loop, "s_per_atom_step": per,
@@ -101,7 +84,7 @@ def sizes_2d(work, sizes):
 
 
 def cube_mpi(work, side, steps):
-    model, d = make_deck(work, "cube", cube_case(side, steps))
+    model, d = deck_of(work, "cube", cube_case(side, steps))
     out = {"particles": model.n_particles, "bonds": model.n_bonds, "steps": steps}
     for ranks in (1, 2):
         loop, mb = lmp(d, ranks)
@@ -132,7 +115,7 @@ def analysis_ratios(work, names):
 def angles_ratio(work, n, steps):
     loops = {}
     for law, nu in (("alpha", 1 / 3), ("alpha_beta", 0.21)):
-        model, d = make_deck(work, f"law_{law}", plate_case(n, steps, law, nu))
+        model, d = deck_of(work, f"law_{law}", plate_case(n, steps, law, nu))
         loops[law] = lmp(d)[0] / (model.n_particles * steps)
     log(f"alpha_beta over alpha (throughput): {loops['alpha'] / loops['alpha_beta']:.3f}")
     return loops["alpha"] / loops["alpha_beta"]

@@ -28,15 +28,19 @@ BIN = Path(sys.executable).parent
 DY = math.sqrt(3) / 2 * 1e-3
 
 
-def lattice_case(cols, rows, n_steps):
+def lattice_case(cols, rows, n_steps, law="alpha", nu=1 / 3, extra=()):
+    """A cols x rows triangular plate (r0 = 1 mm) of the wave_2d_dynamic case under a 20 MPa
+    traction, breaking on; law and nu of its interaction, extra: more --set overrides (the
+    throughput, angles_cost and scaling benchmarks share it)."""
     path = resources.files("hlpm_lammps.cases").joinpath("wave_2d_dynamic.toml")
     return load_case(str(path), [
         f"geometry.bodies.0.size=[{(cols - 1) * 1e-3}, {(rows - 1) * DY * 1.00001}]",
+        f"interaction.law='{law}'", f"material.nu={nu}",
         f"protocol.n_steps={n_steps}", f"outputs.dump_every={n_steps}", "outputs.series_every=100",
         "outputs.thermo_every=1000", "interaction.breaking=true",
         # 20 MPa keeps every bond below eps_max (even after reflections), so the work per step is
         # stationary: fix hlpm/break checks every bond every step but finds none to break
-        "loads.0.stress=20.0e6",
+        "loads.0.stress=20.0e6", *extra,
     ])
 
 
@@ -49,13 +53,18 @@ def raw_lmp(deck, ranks=1):
     return time.perf_counter() - t
 
 
-def make_deck(work, name, cols, rows, n_steps):
-    model = build_model(lattice_case(cols, rows, n_steps))
+def deck_of(work, name, case):
+    """(model, folder work/name holding the case's data.lmp and in.lmp)."""
+    model = build_model(case)
     d = work / name
     d.mkdir()
     write_data(model, d / "data.lmp")
     write_deck(model, d)
     return model, d
+
+
+def make_deck(work, name, cols, rows, n_steps):
+    return deck_of(work, name, lattice_case(cols, rows, n_steps))
 
 
 def main():
