@@ -13,6 +13,16 @@ from hlpm_lammps import lattice
 from hlpm_lammps.thermal import Conduction, conductances, laplacian, stable_dt
 
 KAPPA, RHO, C = 3.6, 2710.0, 820.0
+# the test decks' start: the triangular plate's data.lmp with a per-atom temperature d_T
+DECK_HEAD = """units si
+dimension 2
+boundary s s p
+atom_style angle
+atom_modify map array sort 0 0.0
+newton on
+fix Tp all property/atom d_T ghost yes
+read_data data.lmp
+"""
 D = KAPPA / (RHO * C)
 R0, H = 1e-4, 1e-4
 
@@ -241,15 +251,7 @@ class _Pulse:
 
         write_data(self.m, folder / "data.lmp")
         copy_plugin(folder)
-        (folder / "in.lmp").write_text(edit(f"""units si
-dimension 2
-boundary s s p
-atom_style angle
-atom_modify map array sort 0 0.0
-newton on
-fix Tp all property/atom d_T ghost yes
-read_data data.lmp
-bond_style zero
+        (folder / "in.lmp").write_text(edit(DECK_HEAD + f"""bond_style zero
 bond_coeff *
 special_bonds lj/coul 0 1 1
 comm_modify cutoff {3 * self.m.r0}
@@ -307,15 +309,7 @@ def test_lammps_thermal_bonds_push_as_the_reference_kernel(tmp_path):
     lmp = new_lammps()
     try:
         with _cwd(tmp_path):
-            lmp.commands_string(f"""
-units si
-dimension 2
-boundary s s p
-atom_style angle
-atom_modify map array sort 0 0.0
-newton on
-fix Tp all property/atom d_T ghost yes
-read_data data.lmp
+            lmp.commands_string(DECK_HEAD + f"""
 plugin load ./hlpm_break.so
 bond_style hlpm/thermal
 bond_coeff 1 {bt.k / 2.0!r} {bt.r0!r} {alpha!r} 300.0
