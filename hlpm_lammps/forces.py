@@ -243,7 +243,7 @@ class ForceField:
 
             self.thermal = ThermalBonds(self.bonds, model.thermal)
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
-        self.released_driver = 0.0  # J: the part of it removed by the compression and angle checks
+        self.n_crushed = 0  # bonds broken in compression so far
 
     def compute(self, x, v=None):
         """Forces (N) and potential energy (J) at positions x; v (the half-step velocities, as
@@ -257,12 +257,14 @@ class ForceField:
             pe += kernel.compute(x, f, v)
         return f, pe
 
-    def break_bonds(self, x, v=None, half_dt=0.0):
-        """One fix bond/break check per bond type, in type order; returns broken (k, 2) pairs.
+    def break_bonds(self, x, v=None, half_dt=0.0, angle_limits=None):
+        """One fix hlpm/break check per bond type, in type order; returns broken (k, 2) pairs.
 
-        A bond of type t is a candidate when r^2 > r_break^2; each particle picks one of its
-        candidates (:func:`mutual_picks`, fix hlpm/break's rule); a bond breaks only when it is
-        the pick of both its particles.
+        Per type: burning (thermal), then compression (every bond shorter than its type's
+        r_compress breaks), then stretch: a bond is a candidate when r^2 > r_break^2; each
+        particle picks one of its candidates (:func:`mutual_picks`, fix hlpm/break's rule); a bond
+        breaks only when it is the pick of both its particles.  After every type, angle_limits
+        (theta_c, theta_t) rad: every angular term outside them goes, its bonds kept.
 
         The energy a break takes from KE + PE (added to ``released``): the bond's (and its
         angles') energy at x, plus half_dt x the power of their forces at x on the half-step
@@ -283,6 +285,13 @@ class ForceField:
                     th.expose(pairs)
                     broken.append(pairs)
                     rsq = rsq[keep]
+            if bt.r_compress is not None:  # fix hlpm/break's compress: every bond shorter than r_compress
+                crushed = np.flatnonzero((b.btype == t) & (rsq < bt.r_compress * bt.r_compress))
+                if crushed.size:
+                    pairs, _, keep = self._break(x, crushed, v, half_dt)
+                    broken.append(pairs)
+                    self.n_crushed += len(pairs)
+                    rsq = rsq[keep]
             if bt.r_break is None:
                 continue
             stretch = rsq if th is None else th.stretch(rsq)
@@ -297,6 +306,8 @@ class ForceField:
                 pairs, _, keep = self._break(x, chosen, v, half_dt)
                 broken.append(pairs)
                 rsq = rsq[keep]
+        if angle_limits is not None:
+            self._clip_angles(x, angle_limits, v, half_dt)
         return np.concatenate(broken) if broken else np.zeros((0, 2), np.int64)
 
     def _break(self, x, index, v=None, half_dt=0.0):
@@ -317,29 +328,17 @@ class ForceField:
         self.released += energy
         return pairs, energy, keep
 
-    def clip_angles(self, x, limits):
-        """The angle-limit check (the LAMMPS driver's, with crush_bonds): every angular term whose
-        angle is below theta_c or above theta_t (rad) is removed, its bonds kept; returns how many."""
+    def _clip_angles(self, x, limits, v=None, half_dt=0.0):
+        """fix hlpm/break's angles: every angular term whose angle is below theta_c or above
+        theta_t (rad) goes, its bonds kept, its energy (and half kick, as _break's) to released."""
         a = self.angles
         if len(a.triplets) == 0:
-            return 0
+            return
         th = a.theta(x)
         hit = (th < limits[0]) | (th > limits[1])
         if hit.any():
-            e = float(np.sum(a.energy_of(x, np.flatnonzero(hit))))
-            self.released += e
-            self.released_driver += e
+            index = np.flatnonzero(hit)
+            self.released += float(np.sum(a.energy_of(x, index)))
+            if v is not None:
+                self.released += half_dt * a.power_of(x, v, index)
             a.remove(hit)
-        return int(hit.sum())
-
-    def crush_bonds(self, x):
-        """The compression check (the LAMMPS driver's, at the end of a check step): every bond
-        shorter than its type's r_compress breaks at once; returns the broken (k, 2) pairs."""
-        b = self.bonds
-        rc = np.array([np.nan if bt.r_compress is None else bt.r_compress for bt in b.types])[b.btype]
-        hit = np.flatnonzero(b.rsq(x) < rc * rc)
-        if hit.size == 0:
-            return np.zeros((0, 2), np.int64)
-        pairs, e, _ = self._break(x, hit)
-        self.released_driver += e
-        return pairs

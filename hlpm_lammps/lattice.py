@@ -151,13 +151,3 @@ def angles_60(points, pairs):
     ok = table[c, b_sector] >= 0
     c, a, b_sector = c[ok], a[ok], b_sector[ok]
     return np.column_stack([table[c, a], c, table[c, b_sector]])
-
-
-def angle_sectors(points, triplets):
-    """Sector 0-5 (multiples of 60 degrees) of each angle's first arm, centre to a.
-
-    The three corners of one triangle fall in three different sectors (0, 2, 4 or 1, 3, 5), so an
-    angle type per sector lets LAMMPS' ``delete_bonds GROUP angle TYPE`` on the triangle's three
-    particles remove one corner alone."""
-    d = points[triplets[:, 0]] - points[triplets[:, 1]]
-    return np.rint(np.arctan2(d[:, 1], d[:, 0]) / (np.pi / 3)).astype(np.int64) % 6

@@ -114,13 +114,8 @@ class Model(Structure):
 
     @property
     def compressive_failure(self):
-        """Whether any bond type breaks in compression (checked by the driver, not by the deck)."""
+        """Whether any bond type breaks in compression (fix hlpm/break's compress)."""
         return any(bt.r_compress is not None for bt in self.bond_types)
-
-    @property
-    def driver_checks(self):
-        """Whether the run needs the driver's checks between steps (compression, angle limits)."""
-        return self.breaking and (self.compressive_failure or self.angle_limits is not None)
 
 
 def _specimen(case, law):
@@ -144,13 +139,10 @@ def _specimen(case, law):
     return np.concatenate(pts), np.concatenate(body), np.concatenate(pairs), np.concatenate(types), angles
 
 
-def _angle_types(case, law, positions, angles):
-    """(per-angle type, angle types): one type, or one per sector where the driver deletes single
-    angles (angle limits, compression; lattice.angle_sectors), all with the law's coefficients."""
+def _angle_types(law, angles):
+    """(per-angle type, angle types): one type, the law's, for every angle."""
     if law.angle_type is None:
         return np.zeros(0, np.int64), ()
-    if case.interaction.angle_limits is not None or case.interaction.eps_compression is not None:
-        return lat.angle_sectors(positions, angles), (law.angle_type,) * 6
     return np.zeros(len(angles), np.int64), (law.angle_type,)
 
 
@@ -181,7 +173,7 @@ def build_model(case):
     law = make_law(material, spec, inter, eps)
     mass = potentials.particle_mass(material, spec)
     positions, body, bonds, bond_type, angles = _specimen(case, law)
-    angle_type, angle_types = _angle_types(case, law, positions, angles)
+    angle_type, angle_types = _angle_types(law, angles)
     bond_types, laws, thermal = law.bond_types, (law,), None
     if case.thermal is not None:  # phases mixed per bond, staggered heat steps (thermal_model.py)
         from .thermal_model import build_thermal

@@ -1,8 +1,7 @@
 """Compressive failure: a bond breaks when it is shorter than r0 (1 - eps_compression).
 
-fix bond/break breaks bonds in tension only, so the LAMMPS driver checks compression itself after
-every check step (delete_bonds, then the next run re-sets-up); the reference engine checks at the
-same point and recomputes its forces as LAMMPS' set-up does.
+fix hlpm/break's compress (and angles, for the angle limits) checks at every check step, after the
+drift, with the stretch check; the reference engine's break_bonds at the same point.
 """
 
 import math
@@ -35,7 +34,7 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
     r0 eps_compression, so the bond survives (it oscillates, energy kept) or breaks (it flies on,
     with at most the speed velocity Verlet's conserved energy leaves after storing
     k (r0 eps_c)^2 (1 - omega^2 dt^2 / 4) / 2).  On LAMMPS the driver counts the energy of the
-    crushed bond exactly: the same as the reference's."""
+    crushed bond exactly (fix hlpm/break's vector [3]): the same as the reference's."""
     m0 = _pair(1.0)
     k, mass, r0 = m0.bond_types[0].k, m0.mass, m0.r0
     v0 = factor * r0 * EPS_C / math.sqrt(mass / k)
@@ -48,7 +47,7 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
     if breaks:
         w2dt2 = k / mass * m.dt**2
         assert -math.sqrt(1 - (1 - w2dt2 / 4) / 1.21) * v0 * (1 + 1e-9) < vx < 0
-        e = s["v_edriver"][-1]
+        e = s["v_released"][-1]
         assert e >= 0.5 * k * (r0 * EPS_C) ** 2  # it broke past r_c
     else:
         # velocity Verlet keeps m v^2/2 + k x^2 (1 - omega^2 dt^2 / 4) / 2 to round-off (docs/physics.md#time-integration)
@@ -60,7 +59,7 @@ def test_bond_breaks_past_the_compressive_strain(engine, factor, breaks, tmp_pat
 def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
     """The strip driven into the wall at 60 m/s (strain 0.037) with eps_compression = 0.03: bonds
     break in compression near the driven end and, later, in tension; the same sets, the same
-    counts row by row and the same energy held by the crushed bonds on both engines."""
+    counts row by row and the same energy taken by the removals on both engines."""
     m = model("wave_2d_kinematic", "interaction.eps_compression=0.03", f"interaction.break_every={every}")
     sets, series = {}, {}
     for e, r in run_both(m, tmp_path).items():
@@ -68,19 +67,17 @@ def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
         series[e] = read_series(tmp_path / e / "series.dat")
     ref, lmp = series["reference"], series["lammps"]
     assert ref["v_ncomp"][-1] > 0 and np.array_equal(ref["v_ncomp"], lmp["v_ncomp"])
-    assert np.array_equal(ref["v_nbroken"], lmp["v_nbroken"])
+    assert np.array_equal(ref["f_brk[2]"], lmp["f_brk[2]"])  # crushed bonds included
     assert len(sets["reference"]) > ref["v_ncomp"][-1]  # tension breaks too
     assert sets["reference"] == sets["lammps"]
-    assert np.allclose(ref["v_edriver"], lmp["v_edriver"], rtol=1e-9, atol=1e-12 * ref["v_edriver"].max())
+    assert np.allclose(ref["v_released"], lmp["v_released"], rtol=1e-9, atol=1e-12 * ref["v_released"].max())
 
 
 def test_compression_with_angles_identical_on_both_engines(tmp_path):
     """alpha-beta strip (16 rows) driven at 60 m/s with eps_compression = 0.03: a crushed bond takes
-    its angles with it on both engines (the driver deletes them one corner at a time: angle types
-    are sectors); same broken bonds, same surviving angles."""
+    its angles with it on both engines; same broken bonds, same surviving angles."""
     m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
               "interaction.eps_compression=0.03", "geometry.bodies.0.size=[0.127, 0.012991]")
-    assert len(m.angle_types) == 6
     res = run_both(m, tmp_path)
     crushed = {e: read_series(tmp_path / e / "series.dat")["v_ncomp"][-1] for e in ENGINES}
     assert crushed["reference"] == crushed["lammps"] > 0
@@ -98,14 +95,20 @@ def test_compression_threshold_errors():
         model("wave_2d_dynamic", "interaction.eps_compression=0.05", "interaction.breaking=false")
 
 
-def test_deck_states_the_driver_applies_it():
+def test_deck_applies_it_in_the_fix():
+    """Compression and angle limits are fix hlpm/break options: plain `lmp -in` applies them too."""
     from hlpm_lammps.io.deck import render
+    from hlpm_lammps.units import deck_number
 
-    text = render(model("wave_2d_kinematic", "interaction.eps_compression=0.03"))
-    assert "plain `lmp -in` does not apply it" in text
-    assert "variable        nbroken equal f_brk[2]+v_ncomp" in text
-    assert np.all([bt.r_compress == pytest.approx(bt.r0 * 0.97) for bt in
-                   model("wave_2d_kinematic", "interaction.eps_compression=0.03").bond_types])
+    m = model("wave_2d_kinematic", "interaction.eps_compression=0.03")
+    assert np.all([bt.r_compress == pytest.approx(bt.r0 * 0.97) for bt in m.bond_types])
+    text = render(m)
+    bt = m.bond_types[0]
+    assert (f"hlpm/break 1 1 {deck_number(bt.r_break, 'length', m.units)} log broken_bonds.dat "
+            f"compress {deck_number(bt.r_compress, 'length', m.units)}") in text
+    assert "variable        ncomp equal f_brk[6]" in text
+    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21", "interaction.angle_limits=[57.0, 63.0]")
+    assert f" angles {math.radians(57.0)!r} {math.radians(63.0)!r}" in render(m)
 
 
 def _angle_set(triplets):
@@ -121,7 +124,6 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     the angle limits on, the engines' picks among such ties part after ~420 steps."""
     m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
               "interaction.angle_limits=[57.0, 63.0]", "geometry.bodies.0.size=[0.127, 0.012991]")
-    assert len(m.angle_types) == 6 and np.bincount(m.angle_type).min() > 0.99 * m.n_angles / 6
     res = run_both(m, tmp_path)
     sets = {e: _angle_set(r.angles) for e, r in res.items()}
     assert sets["reference"] == sets["lammps"]
@@ -130,28 +132,13 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     a, c, b = m.angles.T
     with_bonds = sum((min(x, y), max(x, y)) in intact and (min(y, z), max(y, z)) in intact for x, y, z in zip(a, c, b))
     assert len(sets["reference"]) < with_bonds
-    # every surviving angle was within the limits at the last check, the step before the last (the
-    # last step is not checked: its outputs are the run's final ones): the positions there are a
-    # run one step shorter's final ones (the same steps; only its own last check is skipped)
-    import dataclasses
-
-    x = get_engine("reference").run(dataclasses.replace(m, n_steps=m.n_steps - 1), tmp_path / "prev",
-                                    progress=False).positions
+    # every surviving angle was within the limits at the last check, the last step's (its positions
+    # are the final ones)
+    x = r.positions
     t = r.angles
     u, v = x[t[:, 0]] - x[t[:, 1]], x[t[:, 2]] - x[t[:, 1]]
     th = np.degrees(np.arccos(np.sum(u * v, axis=1) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)))
     assert th.min() >= 57.0 - 1e-9 and th.max() <= 63.0 + 1e-9
-
-
-def test_delete_one_corner_of_a_triangle():
-    """The three corners of every triangle carry three different angle types (sectors), which is
-    what lets delete_bonds remove one corner alone."""
-    m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=0.21", "interaction.angle_limits=[30, 90]",
-              "geometry.bodies.0.size=[0.01, 0.006]", "loads=[]", "outputs.probes=[]", "outputs.metrics=[]")
-    corners = {}
-    for (a, c, b), t in zip(m.angles.tolist(), m.angle_type.tolist()):
-        corners.setdefault(frozenset((a, c, b)), []).append(t)
-    assert all(len(ts) == 3 and len(set(ts)) == 3 for ts in corners.values())
 
 
 @pytest.mark.parametrize("overrides,message", [

@@ -18,7 +18,7 @@ from ..errors import CaseError
 from .. import _mpi, checkpoints, interrupts
 from ..io.columns import series_length_powers
 from ..native import copy_plugin
-from ..io.deck import BREAK_LOG, CHECKPOINT, RESUMED_SERIES, check_runnable, render, resume_deck, split_run
+from ..io.deck import CHECKPOINT, RESUMED_SERIES, check_runnable, render, resume_deck, split_run
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -69,16 +69,13 @@ FIRST_CHUNK = 20  # steps of the first chunk, which measures the rate
 def _targets(model, n_total, chunks, start=0):
     """The steps at which the driver stops, as a generator (send nothing; it times each chunk):
     ``chunks`` equal pieces when given (benchmarks), else chunks of about CHUNK_S of wall time,
-    their length decided on rank 0 and broadcast (every rank must run the same commands); with
-    driver checks (compression, angle limits) also after every check step."""
+    their length decided on rank 0 and broadcast (every rank must run the same commands)."""
     if chunks:
         yield from (int(t) for t in np.unique(np.linspace(start, n_total, min(chunks, n_total - start) + 1).round())[1:])
         return
     done, steps = start, min(FIRST_CHUNK, n_total - start)
     while done < n_total:
         target = min(n_total, done + steps)
-        if model.driver_checks:
-            target = min(target, (done // model.break_every + 1) * model.break_every)
         t0 = time.perf_counter()
         yield int(target)
         took = time.perf_counter() - t0
@@ -87,46 +84,12 @@ def _targets(model, n_total, chunks, start=0):
         done = target
 
 
-class _DriverChecks:
-    """The compression and angle checks between runs, with their running counts set in the deck's
-    variables (v_ncomp, v_edriver)."""
-
-    def __init__(self, lmp, model):
-        self.lmp, self.model = lmp, model
-        self.n_crushed, self.energy = 0, 0.0
-
-    def restore(self, n_crushed, energy):
-        """The counts of a resumed run, as its checkpoint left them."""
-        self.n_crushed, self.energy = n_crushed, energy
-        self.lmp.command(f"variable ncomp equal {n_crushed}")
-        self.lmp.command(f"variable edriver equal {deck_number(energy, 'energy', self.model.units)}")
-
-    def __call__(self, step):
-        """Run both checks after ``step``; whether the topology changed (the next run must set
-        up again).  Crushed bonds are appended to broken_bonds.dat, as the fix logs its breaks."""
-        lmp, model = self.lmp, self.model
-        x = model.units.to_si(np.array(lmp.gather_atoms("x", 1, 3), float).reshape(-1, 3), "length")
-        k, e1, pairs = _crush(lmp, model, x) if model.compressive_failure else (0, 0.0, ())
-        if k and lmp.extract_setting("world_rank") == 0:
-            with open(BREAK_LOG, "a") as fh:
-                fh.writelines(f"{step} {a} {b}\n" for a, b in sorted(map(sorted, pairs)))
-        c, e2 = _clip_angles(lmp, model, x) if model.angle_limits is not None else (0, 0.0)
-        if not (k or c):
-            return False
-        self.n_crushed += k
-        self.energy += e1 + e2
-        lmp.command(f"variable ncomp equal {self.n_crushed}")
-        lmp.command(f"variable edriver equal {deck_number(self.energy, 'energy', model.units)}")
-        return True
-
-
-def _checkpoint(lmp, outdir, step, checks, wall, rank):
+def _checkpoint(lmp, outdir, step, wall, rank):
     """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it."""
     lmp.command(f"write_restart {CHECKPOINT}.new")
     if rank == 0:
         os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
-        checkpoints.write(outdir, "lammps", step, wall, n_crushed=checks.n_crushed if checks else 0,
-                          driver_energy_J=checks.energy if checks else 0.0)
+        checkpoints.write(outdir, "lammps", step, wall)
 
 
 def _final_state(lmp, model):
@@ -184,9 +147,6 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
                 d = deck_number(perturb * model.r0, "length", model.units)
                 axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
                 lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
-            checks = _DriverChecks(lmp, model) if model.driver_checks else None
-            if checks and resume:
-                checks.restore(saved["n_crushed"], saved["driver_energy_J"])
             bar = tqdm(total=n_total, initial=start, desc=f"lammps {model.name}", unit="step",
                        disable=not progress or rank != 0, mininterval=0.5)
             t0 = time.perf_counter() - saved.get("wall_s", 0.0)
@@ -195,14 +155,11 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             for target in _targets(model, n_total, chunks, start):
                 lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
                 pre = "no"
-                # the checks follow every check step but the last (whose outputs are final)
-                if checks and target % model.break_every == 0 and target != n_total and checks(int(target)):
-                    pre = "yes"  # the topology changed: neighbour, bond and angle lists are rebuilt
                 bar.update(int(target) - bar.n)
                 stop = _mpi.bcast(interrupts.requested())
                 due = checkpoint_every and target // checkpoint_every > last_checkpoint // checkpoint_every
                 if (stop or due) and target < n_total:
-                    _checkpoint(lmp, outdir, int(target), checks, time.perf_counter() - t0, rank)
+                    _checkpoint(lmp, outdir, int(target), time.perf_counter() - t0, rank)
                     last_checkpoint = target
                 if stop and target < n_total:
                     bar.close()
@@ -236,69 +193,6 @@ def _angles(lmp):
     """Every angle of the system as (type, id1, centre id, id3) rows, on every rank (collective)."""
     na, a = lmp.gather_angles()
     return np.ctypeslib.as_array(a)[: 4 * na].astype(np.int64).reshape(-1, 4) if na else np.zeros((0, 4), np.int64)
-
-
-def _delete(lmp, commands, last_special):
-    """Run delete_bonds commands, rebuilding the special lists once, with the last of them."""
-    for n, (group, cmd) in enumerate(commands):
-        tail = " special" if last_special and n == len(commands) - 1 else ""
-        lmp.commands_list([f"group hlpm_del id {group}", f"delete_bonds hlpm_del {cmd} remove{tail}", "group hlpm_del delete"])
-
-
-def _crush(lmp, model, x):
-    """The compression check: delete every bond shorter than its type's r_compress, and the angles
-    on it, as fix bond/break would (all ranks gather the same bonds and positions and issue the
-    same commands).  Returns how many bonds, the energy (J) they and their angles held, and their
-    (id1, id2) pairs."""
-    tb = _bonds(lmp)
-    if not len(tb):
-        return 0, 0.0, ()
-    rc = np.array([np.nan] + [np.nan if bt.r_compress is None else bt.r_compress for bt in model.bond_types])
-    d = x[tb[:, 1] - 1] - x[tb[:, 2] - 1]
-    rsq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
-    hit = np.flatnonzero(rsq < rc[tb[:, 0]] ** 2)
-    energy = sum(float(np.sum(model.bond_types[t - 1].energy(np.sqrt(rsq[hit][tb[hit, 0] == t]))))
-                 for t in np.unique(tb[hit, 0]))
-    if hit.size and model.angle_types:
-        # the angles on a crushed bond first (angle types are sectors: one corner per delete_bonds)
-        ta = _angles(lmp)
-        n = len(x) + 1
-        key = lambda p, q: np.minimum(p, q) * n + np.maximum(p, q)  # noqa: E731
-        dead = key(tb[hit, 1], tb[hit, 2])
-        on = np.isin(key(ta[:, 1], ta[:, 2]), dead) | np.isin(key(ta[:, 2], ta[:, 3]), dead)
-        e, _ = _angle_energy(model, x, ta[on])
-        energy += float(np.sum(e))
-        _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[on].tolist()], last_special=False)
-    _delete(lmp, [(f"{i} {j}", f"bond {t}") for t, i, j in tb[hit].tolist()], last_special=True)
-    return int(hit.size), energy, tb[hit, 1:].tolist()
-
-
-def _clip_angles(lmp, model, x):
-    """The angle-limit check: delete every angle outside [theta_c, theta_t].  The angle types are
-    the first arm's sector, so ``delete_bonds`` on the three particles of a triangle removes one
-    corner alone (lattice.angle_sectors).  Returns how many, and the energy (J) they held."""
-    ta = _angles(lmp)
-    if not len(ta):
-        return 0, 0.0
-    e, th = _angle_energy(model, x, ta)
-    lo, hi = model.angle_limits
-    hit = np.flatnonzero((th < lo) | (th > hi))
-    _delete(lmp, [(f"{i} {j} {k}", f"angle {t}") for t, i, j, k in ta[hit].tolist()], last_special=False)
-    return int(hit.size), float(np.sum(e[hit]))
-
-
-def _angle_energy(model, x, ta):
-    """Energies (J) and angles (rad) of angles (type, id1, centre id, id3), the deck's angle_style
-    formulas (every sector type has the same coefficients)."""
-    d1 = x[ta[:, 1] - 1] - x[ta[:, 2] - 1]
-    d2 = x[ta[:, 3] - 1] - x[ta[:, 2] - 1]
-    r1 = np.sqrt(d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1] + d1[:, 2] * d1[:, 2])
-    r2 = np.sqrt(d2[:, 0] * d2[:, 0] + d2[:, 1] * d2[:, 1] + d2[:, 2] * d2[:, 2])
-    th = np.arccos(np.clip((d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2), -1.0, 1.0))
-    at = model.angle_types[0]
-    if at.style == "cross":
-        return at.kss * (r1 - at.r0) * (r2 - at.r0), th
-    return 0.5 * at.beta * (th - at.theta0) ** 2, th
 
 
 @contextmanager

@@ -81,7 +81,7 @@ class _State:
 
     def __init__(self, field, x, v):
         self.field, self.x, self.v = field, x, v
-        self.step = self.n_broken = self.n_crushed = 0
+        self.step = self.n_broken = 0
         self.f = self.pe = self.load_sums = None
         self.power = {}  # velocity load i: (P at step 0, sum of P over the steps so far, P now), W
 
@@ -105,21 +105,6 @@ def _forces(model, field, fext, fixed, x, v):
                 sums[f"f_load{i}[{a + 1}]"] = float(total[a])
     f[fixed] = 0.0
     return f, pe, sums
-
-
-def _driver_checks(model, field, st, log):
-    """The LAMMPS driver's compression and angle checks at the end of a check step; whether
-    anything was removed."""
-    changed = 0
-    if model.compressive_failure:
-        br = field.crush_bonds(st.x)
-        st.n_broken += len(br)
-        st.n_crushed += len(br)
-        log.add(st.step, br)
-        changed += len(br)
-    if model.angle_limits is not None:
-        changed += field.clip_angles(st.x, model.angle_limits)
-    return changed > 0
 
 
 STATE_FILE = "checkpoint.pkl"  # the integrator's whole state at a checkpoint (pickle: this engine's own objects)
@@ -204,7 +189,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         st.v += dtfm * st.f
         st.x += dt * st.v
         if model.breaking and step % model.break_every == 0:
-            br = field.break_bonds(st.x, st.v, 0.5 * dt)  # st.v: the half-step velocities
+            br = field.break_bonds(st.x, st.v, 0.5 * dt, model.angle_limits)  # st.v: the half-step velocities
             st.n_broken += len(br)
             log.add(step, br)
         force_pass()
@@ -214,9 +199,6 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
             series.record(st)
         if step % model.dump_every == 0 or step == model.n_steps:  # the last step too, as the deck
             dump.write_frame(step, st.x, st.v, field.bonds.pairs, temperatures())
-        if model.driver_checks and step % model.break_every == 0 and step != model.n_steps:
-            if _driver_checks(model, field, st, log):
-                force_pass()  # as LAMMPS' set-up of the next run recomputes them
         if step & 63 == 0:
             now = time.perf_counter()
             if now - shown > 0.5:  # the bar every ~0.5 s of wall time, whatever the model's size

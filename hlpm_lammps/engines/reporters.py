@@ -23,11 +23,11 @@ class SeriesReporter:
         self._axes = axes
 
     def record(self, state):
-        """Append the row of ``state`` (an object with step, x, v, f, pe, load_sums, n_broken,
-        n_crushed and the force field)."""
+        """Append the row of ``state`` (an object with step, x, v, f, pe, load_sums, n_broken
+        and the force field)."""
         m, x, v, f = self.model, state.x, state.v, state.f
         vals = {"v_t": state.step * m.dt, "c_ekin": 0.5 * float(np.sum(self.mass[:, None] * v * v)),
-                "c_epot": state.pe, "v_ncomp": state.n_crushed, "v_edriver": state.field.released_driver,
+                "c_epot": state.pe, "v_ncomp": state.field.n_crushed,
                 RELEASED.name: state.field.released, EXTRA_RELEASED: state.field.released, **state.load_sums}
         vals["f_brk[2]"] = vals["v_nbroken"] = vals["v_nobreak"] = state.n_broken
         for i, (p0, total, p) in state.power.items():

@@ -98,7 +98,7 @@ def broken_column(model):
     if not model.breaking:
         name = "v_nobreak"
     else:
-        single = len(model.bond_types) == 1 and not model.compressive_failure and model.law.break_lines(model) is None
+        single = len(model.bond_types) == 1 and model.law.break_lines(model) is None
         name = "f_brk[2]" if single else "v_nbroken"
     return Column(name, "count", "bonds broken so far")
 
@@ -130,13 +130,11 @@ def thermal_commands(model):
 
 def series_columns(model):
     """Every column of series.dat after TimeStep, in order; v_ncomp counts the bonds broken in
-    compression, v_edriver the energy the compression and angle checks removed (both set by the
-    LAMMPS driver, engines/lammps.py)."""
+    compression (fix hlpm/break's compress, vector [6])."""
     return ([Column("v_t", "time", "time"), Column("c_ekin", "energy", "kinetic energy"),
              Column("c_epot", "energy", "potential energy"), broken_column(model)]
             + load_columns(model) + probe_columns(model) + impactor_columns(model)
             + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
-            + ([Column("v_edriver", "energy", "energy removed by the driver's checks")] if model.driver_checks else [])
             + ([RELEASED] if counts_released(model) else []) + thermal_columns(model))
 
 

@@ -182,7 +182,8 @@ def _load_commands(model):
 
 
 def _break_commands(model):
-    """fix bond/break per bond type (or the law's own breaking lines), the driver's variables."""
+    """fix hlpm/break per bond type (or the law's own breaking lines): stretch, compression and
+    (on the last type's fix, after every bond check) the angle limits."""
     breaks = model.law.break_lines(model)
     if breaks is not None:
         return breaks
@@ -192,30 +193,30 @@ def _break_commands(model):
     breaks.append("# fix hlpm/break (the plugin's, loaded above): fix bond/break's check plus an exact")
     breaks.append("# count of the energy each removal takes (vector [3])")
     contact = "" if model.contact is None else f" contact {deck_number(model.contact.r_cut, 'length', model.units)}"
+    if model.compressive_failure:
+        breaks.append("# compress Rmin: every bond shorter than r0 (1 - eps_compression) breaks at the check (vector [6])")
+    if model.angle_limits is not None:
+        lo, hi = (math.degrees(a) for a in model.angle_limits)
+        breaks.append(f"# angles theta_c theta_t (rad): the last fix removes every angle outside [{lo:g}, {hi:g}] deg")
+        breaks.append("# after the bond checks, its bonds kept (vector [7])")
     names = []
+    last = len(model.bond_types) - 1
     for t, bt in enumerate(model.bond_types):
         name = "brk" if t == 0 else f"brk{t + 1}"
         names.append(name)
         r_break = deck_number(bt.r_break, "length", model.units)
         log = f" {'log' if t == 0 else 'append'} {BREAK_LOG}"
+        crush = "" if bt.r_compress is None else f" compress {deck_number(bt.r_compress, 'length', model.units)}"
+        clip = "" if model.angle_limits is None or t != last else " angles {!r} {!r}".format(*map(float, model.angle_limits))
         breaks.append(f"fix             {name} all hlpm/break {model.break_every} {t + 1} {r_break}{contact}{log}"
-                      f"{thermal_deck.break_option(model)}")
-    if model.driver_checks:
-        breaks.append("variable        edriver equal 0.0  # J held by what the driver's checks removed (set by it)")
-    terms = [f"f_{name}[3]" for name in names] + (["v_edriver"] if model.driver_checks else [])
+                      f"{crush}{clip}{thermal_deck.break_option(model)}")
+    terms = [f"f_{name}[3]" for name in names]
     breaks.append(f"variable        released equal {'+'.join(terms)}  # energy the removals took from KE + PE")
-    if model.angle_limits is not None:
-        lo, hi = (math.degrees(a) for a in model.angle_limits)
-        breaks.append(f"# angle limits [{lo:g}, {hi:g}] deg: the Python driver deletes the angles outside them after")
-        breaks.append("# each check step (one angle type per sector of the first arm); plain `lmp -in` does not apply them")
     if model.compressive_failure:
-        breaks.append("# compression failure: the Python driver deletes bonds shorter than r0 (1 - eps_compression)")
-        breaks.append("# after each check step and counts them here; plain `lmp -in` does not apply it")
-        breaks.append("variable        ncomp equal 0")
-    if len(model.bond_types) > 1 or model.compressive_failure:
-        total = "+".join(["f_brk[2]"] + [f"f_brk{t + 1}[2]" for t in range(1, len(model.bond_types))]
-                         + (["v_ncomp"] if model.compressive_failure else []))
-        breaks.append(f"variable        nbroken equal {total}")
+        crushed = [f"f_{name}[6]" for name, bt in zip(names, model.bond_types) if bt.r_compress is not None]
+        breaks.append(f"variable        ncomp equal {'+'.join(crushed)}  # bonds broken in compression (in nbroken too)")
+    if len(model.bond_types) > 1:
+        breaks.append(f"variable        nbroken equal {'+'.join(f'f_{name}[2]' for name in names)}")
     return breaks
 
 

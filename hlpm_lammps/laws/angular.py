@@ -15,7 +15,7 @@ ALPHA_BETA_CLOSED_FORM_NU = -0.2  # below this nu the alpha-beta limit is found 
 @dataclass(frozen=True)
 class _Angular(Law):
     def angle_lines(self, n_types, units):
-        """``angle_style`` and one ``angle_coeff`` per angle type (sector types share coefficients)."""
+        """``angle_style`` and one ``angle_coeff`` per angle type."""
         at = self.angle_type
         lines = [f"angle_style     {at.style}"]
         for t in range(n_types):

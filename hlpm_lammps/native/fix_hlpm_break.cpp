@@ -1,4 +1,5 @@
 // fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE] [burn d_Tb [expose d_hA d_hAx]]
+//                         [compress Rmin] [angles theta_c theta_t]
 //
 // The bond-breaking check of hlpm_lammps (docs/physics.md#breaking), a LAMMPS plugin that takes
 // the place of fix bond/break with the same rule, plus an exact count of what each removal takes
@@ -44,13 +45,28 @@
 // step and forces a rebuild the step one comes within Rc, so that its contact force is never
 // missed.
 //
+// compress Rmin: at every check, after burning and before the stretch check, EVERY bond of ours
+// shorter than Rmin breaks (compression failure), all in this check, logged, counted in [1] [2]
+// [6], its angles and energy with it as above.
+// angles theta_c theta_t (radians, 0 <= theta_c < theta_t <= pi): at every check, after this
+// fix's bond checks, every angle (any type) whose angle at its centre atom lies outside
+// [theta_c, theta_t] is removed, its bonds kept; counted in [7], its energy in [3] as above.
+// The fix of the last bond type takes it, so that it runs after every bond check.  Both checks
+// stay distributed: each rank looks at its own bond and angle lists; only the removed pairs are
+// gathered (every rank then drops the angles on them, as burning does).
+//
 // log FILE (append FILE): each broken bond as a line "step id1 id2" (id1 < id2), a new file (or
 // appended to one, for the fixes of further bond types), written by rank 0 at each check.
 //
 // Vector (global, intensive): [1] bonds broken at this step, [2] bonds broken so far,
 // [3] energy the removals took so far (energy units), [4] angles removed so far, [5] bonds broken
-// by burning so far (in [1] and [2] too).  All but [1] carry over write_restart / read_restart
-// (a restart file of a version before [5] cannot be read: 4 values are expected).
+// by burning so far (in [1] and [2] too), [6] bonds broken in compression so far (in [1] and [2]
+// too), [7] angles removed by the angle limits so far (not in [4]).  All but [1] carry over
+// write_restart / read_restart (a restart file of a version before [6] cannot be read: 6 values
+// are expected).
+//
+// Cost: a check that removes nothing reads the bond list and the positions once (and the angle
+// list, with angles); the per-atom work arrays are touched only when something is removed.
 //
 // Built by hlpm_lammps (hlpm_lammps/plugin.py) against the headers of the LAMMPS it runs with.
 
@@ -106,7 +122,7 @@ class FixHlpmBreak : public Fix {
   FixHlpmBreak(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   {
     const char *usage = "Illegal fix hlpm/break command: fix ID group hlpm/break Nevery btype Rmax [contact Rc] [log|append FILE] "
-                        "[burn d_Tb [expose d_hA d_hAx]]";
+                        "[burn d_Tb [expose d_hA d_hAx]] [compress Rmin] [angles theta_c theta_t]";
     if (narg < 6) error->all(FLERR, usage);
     nevery = std::atoi(arg[3]);
     btype = std::atoi(arg[4]);
@@ -135,6 +151,18 @@ class FixHlpmBreak : public Fix {
           if (!logfile) error->one(FLERR, "fix hlpm/break: cannot open its log file");
         }
         logging = 1;
+      } else if (std::strcmp(arg[iarg], "compress") == 0) {
+        double rmin = std::atof(arg[iarg + 1]);
+        if (rmin <= 0.0 || rmin >= rmax) error->all(FLERR, "fix hlpm/break: compress needs 0 < Rmin < Rmax");
+        compsq = rmin * rmin;
+      } else if (std::strcmp(arg[iarg], "angles") == 0) {
+        if (iarg + 2 >= narg) error->all(FLERR, usage);
+        theta_lo = std::atof(arg[iarg + 1]);
+        theta_hi = std::atof(arg[iarg + 2]);
+        if (!(theta_lo >= 0.0 && theta_lo < theta_hi && theta_hi <= M_PI))
+          error->all(FLERR, "fix hlpm/break: angles needs 0 <= theta_c < theta_t <= pi (radians)");
+        clipping = true;
+        iarg++;
       } else if (std::strcmp(arg[iarg], "burn") == 0) {
         burn_name = property(arg[iarg + 1]);
       } else if (std::strcmp(arg[iarg], "expose") == 0) {
@@ -150,7 +178,7 @@ class FixHlpmBreak : public Fix {
     next_reneighbor = -1;
     restart_global = 1;  // the counts and the energy carry over a write_restart / read_restart
     vector_flag = 1;
-    size_vector = 5;
+    size_vector = 7;
     global_freq = 1;
     extvector = 0;
     comm_forward = 4;
@@ -162,7 +190,7 @@ class FixHlpmBreak : public Fix {
     burnt = nullptr;
     nstep = 0;
     laststep = -1;
-    ntotal = nangles = nburnt = 0;
+    ntotal = nangles = nburnt = ncrushed = nclipped = 0;
     released = 0.0;
     seen = -1;
   }
@@ -197,10 +225,7 @@ class FixHlpmBreak : public Fix {
     }
     comm->forward_comm();
     grow();
-    int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-    for (int i = 0; i < nall; i++) partner[i] = 0;
-    for (int i = 0; i < nlocal; i++)
-      for (int k = 0; k < 3; k++) vel[i][k] = atom->v[i][k];
+    ready = false;
     T = Tb = nullptr;
     if (thermal || !burn_name.empty()) {
       T = per_atom("T");
@@ -209,21 +234,25 @@ class FixHlpmBreak : public Fix {
       comm->forward_comm(this);  // the ghosts' d_T (and d_Tb), whoever last changed them
     }
 
-    double mine[4] = {0.0, 0.0, 0.0, 0.0};  // energy, bonds, angles, bonds burnt
+    double mine[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // energy, bonds, angles, bonds burnt, crushed, angles clipped
     bool active = false;
     if (Tb) active = burn(mine);
+    if (compsq > 0.0) active = crush(mine) || active;
     active = stretch(mine) || active;
+    if (clipping) active = clip(mine) || active;
     if (active) {
-      double all[4];
-      MPI_Allreduce(mine, all, 4, MPI_DOUBLE, MPI_SUM, world);
+      double all[6];
+      MPI_Allreduce(mine, all, 6, MPI_DOUBLE, MPI_SUM, world);
       nstep = (bigint) std::llround(all[1]);
-      bigint nang = (bigint) std::llround(all[2]);
+      bigint nang = (bigint) std::llround(all[2]), nclip = (bigint) std::llround(all[5]);
       ntotal += nstep;
       nangles += nang;
       nburnt += (bigint) std::llround(all[3]);
+      ncrushed += (bigint) std::llround(all[4]);
+      nclipped += nclip;
       released += all[0];
       atom->nbonds -= nstep;
-      atom->nangles -= nang;
+      atom->nangles -= nang + nclip;
       laststep = step;
       if (logging) write_log(step);
     }
@@ -233,10 +262,10 @@ class FixHlpmBreak : public Fix {
   void write_restart(FILE *fp) override
   {
     if (comm->me != 0) return;
-    double list[4] = {(double) ntotal, (double) nangles, released, (double) nburnt};
+    double list[6] = {(double) ntotal, (double) nangles, released, (double) nburnt, (double) ncrushed, (double) nclipped};
     int size = sizeof(list);
     std::fwrite(&size, sizeof(int), 1, fp);
-    std::fwrite(list, sizeof(double), 4, fp);
+    std::fwrite(list, sizeof(double), 6, fp);
   }
 
   void restart(char *buf) override
@@ -246,6 +275,8 @@ class FixHlpmBreak : public Fix {
     nangles = (bigint) list[1];
     released = list[2];
     nburnt = (bigint) list[3];
+    ncrushed = (bigint) list[4];
+    nclipped = (bigint) list[5];
   }
 
   double compute_vector(int n) override
@@ -255,7 +286,9 @@ class FixHlpmBreak : public Fix {
       case 1: return (double) ntotal;
       case 2: return released;
       case 3: return (double) nangles;
-      default: return (double) nburnt;
+      case 4: return (double) nburnt;
+      case 5: return (double) ncrushed;
+      default: return (double) nclipped;
     }
   }
 
@@ -318,7 +351,11 @@ class FixHlpmBreak : public Fix {
   tagint *partner;
   double **vel;
   int *burnt;  // 1 for an atom (owned or ghost) that burns at this check
-  bigint nstep, ntotal, nangles, nburnt, laststep, seen;
+  bigint nstep, ntotal, nangles, nburnt, ncrushed, nclipped, laststep, seen;
+  double compsq = -1.0;  // compress: Rmin^2 (< 0: no compression failure)
+  double theta_lo = 0.0, theta_hi = M_PI;  // angles: the limits (rad)
+  bool clipping = false;
+  bool ready = false;  // this check's partner[] zeroed and vel[] filled (owned and ghosts)
   std::vector<std::array<int, 2>> pending;  // broken pairs (local indices) since the last rebuild
   std::vector<tagint> logged;  // this check's broken pairs (lower ID first) to log
   FILE *logfile;  // rank 0's
@@ -353,9 +390,24 @@ class FixHlpmBreak : public Fix {
     memory->create(burnt, nmax, "hlpm/break:burnt");
   }
 
+  // this check's partner[] zeroed and the half-step velocities in vel[], the ghosts' included
+  // (account() and angle_power() read them): once per check, and only once something goes
+  void prepare()
+  {
+    if (ready) return;
+    int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) partner[i] = 0;
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < 3; k++) vel[i][k] = atom->v[i][k];
+    commflag = 2;
+    comm->forward_comm(this);
+    ready = true;
+  }
+
   bool ours(const int *b) const
   {
     if (b[2] != btype) return false;
+    if (igroup == 0) return true;  // group all: no mask to read
     int *mask = atom->mask;
     return (mask[b[0]] & groupbit) && (mask[b[1]] & groupbit);
   }
@@ -414,8 +466,7 @@ class FixHlpmBreak : public Fix {
       if (ours(bondlist[n]) && (burnt[bondlist[n][0]] || burnt[bondlist[n][1]])) here = 1;
     MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
     if (!any) return false;
-    commflag = 2;
-    comm->forward_comm(this);  // half-step velocities to the ghosts (partner 0: no picks)
+    prepare();
     if (!hA_name.empty()) {
       for (int i = 0; i < nall; i++) best[i] = 0.0;  // 1: an exposed end
       hA = per_atom(hA_name);  // the ghosts' are current: only this fix changes d_hA, and it forward-comms them
@@ -442,9 +493,64 @@ class FixHlpmBreak : public Fix {
     }
     neighbor->nbondlist = nbondlist;
     mine[3] += mine[1] - before;
+    mine[0] += forget_everywhere(mypairs, half_dt, mine[2]);
 
-    // every rank learns every burnt pair: the owners of both ends forget it, the angle lists drop
-    // the angles on it (an angle may sit on a rank that holds neither the bond nor its end atoms)
+    if (!hA_name.empty()) {
+      commflag = 1;
+      if (force->newton_bond) comm->reverse_comm(this);  // the exposed ghosts to their owners
+      hA = per_atom(hA_name);
+      double *hAx = per_atom(hAx_name);
+      for (int i = 0; i < nlocal; i++)
+        if (best[i] > 0.0) hA[i] = std::max(hA[i], hAx[i]);
+      commflag = 4;
+      comm->forward_comm(this);  // the ghosts' d_hA follow
+    }
+    return true;
+  }
+
+  // compress: every bond of ours shorter than Rmin out, all in this check; returns whether any
+  // rank crushed one (then mine holds this rank's share, [4] the bonds crushed)
+  bool crush(double *mine)
+  {
+    int **bondlist = neighbor->bondlist;
+    int nbondlist = neighbor->nbondlist;
+    double **x = atom->x;
+    int here = 0, any = 0;
+    for (int n = 0; n < nbondlist && !here; n++)
+      if (ours(bondlist[n]) && distsq(x, bondlist[n][0], bondlist[n][1]) < compsq) here = 1;
+    MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return false;
+    prepare();
+    double half_dt = 0.5 * update->dt;
+    double before = mine[1];
+    tagint *tag = atom->tag;
+    std::vector<tagint> mypairs;
+    for (int n = 0; n < nbondlist;) {
+      int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      double rsq = distsq(x, i1, i2);
+      if (!ours(bondlist[n]) || rsq >= compsq) {
+        n++;
+        continue;
+      }
+      account(bondlist[n], rsq, half_dt, mine);
+      mypairs.push_back(std::min(tag[i1], tag[i2]));
+      mypairs.push_back(std::max(tag[i1], tag[i2]));
+      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
+      nbondlist--;
+    }
+    neighbor->nbondlist = nbondlist;
+    mine[4] += mine[1] - before;
+    mine[0] += forget_everywhere(mypairs, half_dt, mine[2]);
+    return true;
+  }
+
+  // every rank learns every pair (lower ID first) in mypairs, this rank's removals: the owners of
+  // both ends forget it, the angle lists drop the angles on it (an angle may sit on a rank that
+  // holds neither the bond nor its end atoms); returns those angles' energy, counts them in counted
+  double forget_everywhere(const std::vector<tagint> &mypairs, double half_dt, double &counted)
+  {
+    int nlocal = atom->nlocal;
+    tagint *tag = atom->tag;
     int n = (int) mypairs.size(), nprocs = comm->nprocs;
     std::vector<int> counts(nprocs), offsets(nprocs);
     MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
@@ -462,49 +568,89 @@ class FixHlpmBreak : public Fix {
       if (i >= 0 && i < nlocal) forget_bond(i, p.second);
       if (j >= 0 && j < nlocal) forget_bond(j, p.first);
     }
-    if (atom->nangles && force->angle)
-      mine[0] += remove_angles(half_dt, mine[2], [&](int a, int b) {
-        return gone.count({std::min(tag[a], tag[b]), std::max(tag[a], tag[b])}) > 0;
-      });
+    if (!atom->nangles || !force->angle) return 0.0;
+    return remove_angles(half_dt, counted, [&](int a, int b) {
+      return gone.count({std::min(tag[a], tag[b]), std::max(tag[a], tag[b])}) > 0;
+    });
+  }
 
-    if (!hA_name.empty()) {
-      commflag = 1;
-      if (force->newton_bond) comm->reverse_comm(this);  // the exposed ghosts to their owners
-      hA = per_atom(hA_name);
-      double *hAx = per_atom(hAx_name);
-      for (int i = 0; i < nlocal; i++)
-        if (best[i] > 0.0) hA[i] = std::max(hA[i], hAx[i]);
-      commflag = 4;
-      comm->forward_comm(this);  // the ghosts' d_hA follow
+  // angles: every angle outside [theta_lo, theta_hi] out, its bonds kept; returns whether any
+  // rank had one (then mine[5] holds this rank's count)
+  bool clip(double *mine)
+  {
+    if (!atom->nangles || !force->angle) return false;
+    int **al = neighbor->anglelist;
+    int nal = neighbor->nanglelist;
+    int here = 0, any = 0;
+    for (int n = 0; n < nal && !here; n++)
+      if (outside(al[n])) here = 1;
+    MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return false;
+    prepare();
+    double half_dt = 0.5 * update->dt;
+    int nlocal = atom->nlocal, newton = force->newton_bond;
+    tagint *tag = atom->tag;
+    for (int n = 0; n < nal;) {
+      int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
+      if (!outside(al[n])) {
+        n++;
+        continue;
+      }
+      double w = newton ? 1.0 : ((a1 < nlocal) + (a2 < nlocal) + (a3 < nlocal)) / 3.0;
+      mine[0] += w * (force->angle->single(type, a1, a2, a3) + half_dt * angle_power(type, a1, a2, a3));
+      mine[5] += w;
+      for (int a : {a1, a2, a3})
+        if (a < nlocal) forget_angle(a, tag[a1], tag[a2], tag[a3]);
+      for (int k = 0; k < 4; k++) al[n][k] = al[nal - 1][k];
+      nal--;
     }
+    neighbor->nanglelist = nal;
     return true;
+  }
+
+  // whether an angle list entry's angle at its centre atom lies outside the limits
+  bool outside(const int *a) const
+  {
+    double **x = atom->x;
+    double d1[3], d2[3];
+    for (int k = 0; k < 3; k++) {
+      d1[k] = x[a[0]][k] - x[a[1]][k];
+      d2[k] = x[a[2]][k] - x[a[1]][k];
+    }
+    double r1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]);
+    double r2 = std::sqrt(d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2]);
+    double c = (d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) / (r1 * r2);
+    double theta = std::acos(std::max(-1.0, std::min(1.0, c)));
+    return theta < theta_lo || theta > theta_hi;
   }
 
   // the stretch check on the bonds left; returns whether any rank had a candidate
   bool stretch(double *mine)
   {
-    int nall = atom->nlocal + atom->nghost;
-    for (int i = 0; i < nall; i++) {
-      best[i] = 0.0;
-      partner[i] = 0;
-    }
     tagint *tag = atom->tag;
     int **bondlist = neighbor->bondlist;
     int nbondlist = neighbor->nbondlist;
 
+    // pass 0: any candidate at all (the common check finds none, and writes nothing)
+    int ncand = 0, anycand = 0;
+    for (int n = 0; n < nbondlist && !ncand; n++) {
+      double s, rsq;
+      if (candidate(bondlist[n], s, rsq)) ncand = 1;
+    }
+    MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
+    if (!anycand) return false;
+    prepare();
+    int nall = atom->nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++) best[i] = 0.0;
+
     // pass 1: each atom's largest candidate s
-    int ncand = 0;
     for (int n = 0; n < nbondlist; n++) {
       double s, rsq;
       if (!candidate(bondlist[n], s, rsq)) continue;
       int i1 = bondlist[n][0], i2 = bondlist[n][1];
       best[i1] = std::max(best[i1], s);
       best[i2] = std::max(best[i2], s);
-      ncand++;
     }
-    int anycand = 0;
-    MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
-    if (!anycand) return false;
     commflag = 1;
     if (force->newton_bond) comm->reverse_comm(this);
     comm->forward_comm(this);
