@@ -1,12 +1,16 @@
 """How the cost grows with size (issue 13): LAMMPS loop seconds per atom-step of 2D alpha lattices
-from ~1e4 to ~1e6 particles and their memory per particle, a ~1e6-particle 3D cubic_fd lattice
+from ~1e4 to ~2e6 particles and their memory per particle, a ~1e6-particle 3D cubic_fd lattice
 serial and under ``mpiexec -n 2``, the analysis time over the run time of a set of shipped cases
-that covers every metric, alpha_beta over alpha on one lattice, the driver checks' share of the
-loop with compression failure on, and a ~1e6-particle 2D fracture run end to end (hlpm run and
-hlpm report: wall time, peak memory, output size).
+that covers every metric, alpha_beta over alpha on one lattice, the share of the loop that the
+compression check takes (fix hlpm/break's compress), and a ~1e6-particle 2D fracture run end to
+end (hlpm run and hlpm report: wall time, peak memory, output size).
 
 Loop times come from LAMMPS' own "Loop time of" lines (start-up and the final write excluded);
-memory from its "Per MPI rank memory allocation" line.  The machine is shared: every figure is
+memory from its "Per MPI rank memory allocation" line.  Every 2D size writes one dump frame per
+DUMP_EVERY steps, so that output costs the same per atom-step at every size.  Beside the costs,
+the memory bandwidth of a plain array copy as large as each size's LAMMPS memory, and the
+last-level cache the operating system reports: the loop streams ~0.6 kB per atom-step, so its
+cost follows the bandwidth of wherever its arrays live.  The machine is shared: every figure is
 taken in this one run, and the goals are ratios.
 
 Usage: python benchmarks/scaling.py [--quick]      Last line of output: one JSON object.
@@ -29,6 +33,7 @@ from throughput import DY, deck_of, lattice_case
 
 BIN = Path(sys.executable).parent
 WORK_ATOM_STEPS = 4e8  # atom-steps per timed 2D run (~10-20 s of loop)
+DUMP_EVERY = 200  # steps per dump frame at every 2D size (the largest runs 200 steps)
 ANALYSIS_CASES = ("wave_1d_dynamic", "spall_short_flyer", "poisson_fracture_021", "nylon66_indentation",
                   "epoxy_plate_holes", "vinylester_punch_shear", "fire_uncoated")  # every metric, 2D and 3D
 
@@ -70,16 +75,49 @@ def lmp(d, ranks=1):
     return loop, max(mem) if mem else float("nan")
 
 
+def last_level_cache_bytes():
+    """The largest cache the operating system lists for CPU 0 (bytes; 0 when it lists none)."""
+    sizes = []
+    for f in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*/size"):
+        text = f.read_text().strip()
+        scale = {"K": 1024, "M": 1024**2, "G": 1024**3}.get(text[-1:], 1)
+        sizes.append(int(text.rstrip("KMG")) * scale)
+    return max(sizes, default=0)
+
+
+def copy_bandwidth(nbytes):
+    """GB/s of np.copyto between two arrays of nbytes each (read + write counted), best of a few."""
+    import numpy as np
+
+    a = np.ones(max(1, int(nbytes) // 8))
+    b = np.empty_like(a)
+    np.copyto(b, a)
+    reps = max(3, int(2e9 / a.nbytes))
+    best = float("inf")
+    for _ in range(3):
+        t = time.perf_counter()
+        for _ in range(reps):
+            np.copyto(b, a)
+        best = min(best, (time.perf_counter() - t) / reps)
+    return 2 * a.nbytes / best / 1e9
+
+
 def sizes_2d(work, sizes):
     rows = []
     for n in sizes:
-        steps = int(min(20000, max(200, WORK_ATOM_STEPS / n)))
-        model, d = deck_of(work, f"plate_{n}", plate_case(n, steps))
+        steps = int(min(20000, max(DUMP_EVERY, WORK_ATOM_STEPS / n)) // DUMP_EVERY * DUMP_EVERY)
+        model, d = deck_of(work, f"plate_{n}", plate_case(n, steps, extra=(f"outputs.dump_every={DUMP_EVERY}",)))
         loop, mb = lmp(d)
         per = loop / (model.n_particles * steps)
         rows.append({"particles": model.n_particles, "steps": steps, "loop_s": loop, "s_per_atom_step": per,
-                     "memory_kB_per_particle": mb * 1024 / model.n_particles})
-        log(f"2D {model.n_particles}: {per:.3e} s per atom-step, {rows[-1]['memory_kB_per_particle']:.2f} kB per particle")
+                     "memory_MB": mb, "memory_kB_per_particle": mb * 1024 / model.n_particles,
+                     "copy_GB_s_at_this_memory": copy_bandwidth(mb * 2**20)})
+        log(f"2D {model.n_particles}: {per:.3e} s per atom-step, {rows[-1]['memory_kB_per_particle']:.2f} kB per "
+            f"particle, a {mb:.0f} MB array copies at {rows[-1]['copy_GB_s_at_this_memory']:.1f} GB/s")
+        for f in d.glob("*.dump*"):
+            f.unlink()  # the frames were only written to be timed
+        for f in d.glob("dump.*"):
+            f.unlink()
     return rows
 
 
@@ -95,20 +133,39 @@ def cube_mpi(work, side, steps):
     return out
 
 
+ANALYSE = "import sys, time; t = time.perf_counter(); from hlpm_lammps.analysis.run import analyse; " \
+          "analyse(sys.argv[1]); print(time.perf_counter() - t)"
+
+
 def analysis_ratios(work, names):
+    """Per case: the run (``hlpm run`` without its analysis: model, deck, LAMMPS, outputs) against
+    its analysis in the same process, as ``hlpm run`` does it; ``hlpm analyse`` of the directory
+    in a fresh Python (imports included) beside it."""
     from hlpm_lammps.analysis.run import analyse
-    from hlpm_lammps.runner import run_case
+    from hlpm_lammps.engines import get_engine
+    from hlpm_lammps.rundir import atomic_write_json, prepare
+    from hlpm_lammps.runner import checked_model
 
     out = {}
     for name in names:
         case = load_case(str(resources.files("hlpm_lammps.cases").joinpath(f"{name}.toml")))
         rundir = work / f"case_{name}"
-        _, result = run_case(case, engine="lammps", outdir=rundir, progress=False)
+        t = time.perf_counter()  # runner.run_case's steps up to its analysis
+        model = checked_model(case, rundir, progress=False)
+        prepare(rundir, model, False)
+        result = get_engine("lammps").run(model, rundir, progress=False)
+        atomic_write_json(rundir / "engine.json", {"engine": "lammps", "driver": "python", "wall_s": result.wall_s,
+                                                   "mpi_ranks": result.mpi_ranks})
+        run_s = time.perf_counter() - t
         t = time.perf_counter()
-        analyse(rundir)
+        analyse(rundir)  # as hlpm run does, in the process that ran the case
         a = time.perf_counter() - t
-        out[name] = {"loop_s": result.wall_s, "analysis_s": a, "ratio": a / result.wall_s}
-        log(f"{name}: loop {result.wall_s:.2f} s, analysis {a:.2f} s, ratio {a / result.wall_s:.3f}")
+        p = subprocess.run([sys.executable, "-c", ANALYSE, str(rundir)], capture_output=True, text=True, check=True)
+        fresh = float(p.stdout.strip().splitlines()[-1])
+        out[name] = {"run_s": run_s, "loop_s": result.wall_s, "analysis_s": a, "ratio": a / run_s,
+                     "hlpm_analyse_fresh_process_s": fresh}
+        log(f"{name}: run {run_s:.2f} s (loop {result.wall_s:.2f} s), analysis {a:.3f} s, ratio {a / run_s:.3f} "
+            f"(in a fresh process, imports included: {fresh:.2f} s)")
     return out
 
 
@@ -121,29 +178,16 @@ def angles_ratio(work, n, steps):
     return loops["alpha"] / loops["alpha_beta"]
 
 
-def driver_checks(work, n, steps):
-    """The loop with the compression check on: the share of its wall time the driver's checks take."""
-    from hlpm_lammps.engines import lammps as eng
-    from hlpm_lammps.runner import run_case
-
-    spent = {"s": 0.0}
-    original = eng._DriverChecks.__call__
-
-    def timed(self, step):
-        t = time.perf_counter()
-        try:
-            return original(self, step)
-        finally:
-            spent["s"] += time.perf_counter() - t
-
-    eng._DriverChecks.__call__ = timed
-    try:
-        case = plate_case(n, steps, extra=("interaction.eps_compression=0.05", "interaction.break_every=10"))
-        _, result = run_case(case, engine="lammps", outdir=work / "checks", progress=False)
-    finally:
-        eng._DriverChecks.__call__ = original
-    log(f"driver checks: {spent['s']:.2f} s of a {result.wall_s:.2f} s loop")
-    return spent["s"] / result.wall_s
+def compression_checks(work, n, steps):
+    """The share of the loop the compression check takes: the same plate (checks every 10 steps)
+    with eps_compression 0.05 and without, both with plain lmp, best of two each."""
+    loops = {}
+    for name, extra in (("on", ("interaction.eps_compression=0.05",)), ("off", ())):
+        _, d = deck_of(work, f"checks_{name}", plate_case(n, steps, extra=("interaction.break_every=10", *extra)))
+        loops[name] = min(lmp(d)[0] for _ in range(2))
+    share = max(0.0, (loops["on"] - loops["off"]) / loops["on"])
+    log(f"compression check: loop {loops['on']:.2f} s with it, {loops['off']:.2f} s without: {share:.3f} of the loop")
+    return share, loops
 
 
 PEAK = ("import resource, subprocess, sys; p = subprocess.run(sys.argv[1:]); "
@@ -197,17 +241,24 @@ def main():
     ap.add_argument("--quick", action="store_true", help="fewer sizes and steps (~25 minutes here)")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="hlpm-scaling-"))
-    sizes = (1e4, 1e5, 1e6) if args.quick else (1e4, 1e5, 3e5, 1e6, 2e6)
+    sizes = (1e4, 1e5, 1e6, 2e6) if args.quick else (1e4, 1e5, 3e5, 1e6, 2e6, 4e6)
     rows = sizes_2d(work, [int(n) for n in sizes])
-    big = [r["s_per_atom_step"] for r in rows if r["particles"] >= 0.9e5]
+    llc = last_level_cache_bytes()
+    big = [r for r in rows if r["particles"] >= 0.9e5]
+    beyond = [r for r in rows if r["memory_MB"] * 2**20 > llc] or rows[-1:]
     cube = cube_mpi(work, 100, 100 if args.quick else 300)
     ratios = analysis_ratios(work, ANALYSIS_CASES)
     ab = angles_ratio(work, int(1e5), 1000 if args.quick else 4000)
-    checks = driver_checks(work, int(1e5), 1000 if args.quick else 4000)
+    checks, check_loops = compression_checks(work, int(1e5), 1000 if args.quick else 4000)
     frac = fracture_1e6(work, int(1e6), 1000 if args.quick else 3000)
+    cost = lambda rs: max(r["s_per_atom_step"] for r in rs) / min(r["s_per_atom_step"] for r in rs)  # noqa: E731
+    bandwidth = lambda rs: (max(r["copy_GB_s_at_this_memory"] for r in rs)  # noqa: E731
+                            / min(r["copy_GB_s_at_this_memory"] for r in rs))
     out = {"sizes_2d": rows, "cube_3d": cube, "analysis": ratios, "fracture_1e6": frac,
-           "cost_flatness": max(big) / min(big),
-           "cost_1e4_over_1e6": rows[0]["s_per_atom_step"] / rows[-1]["s_per_atom_step"],
+           "compression_check_loops_s": check_loops, "last_level_cache_MB": llc / 2**20,
+           "cost_flatness": cost(big), "copy_bandwidth_ratio_same_sizes": bandwidth(big),
+           "cost_flatness_beyond_cache": cost(beyond), "sizes_beyond_cache": [r["particles"] for r in beyond],
+           "cost_1e4_over_1e6": rows[0]["s_per_atom_step"] / next(r for r in rows if r["particles"] >= 0.9e6)["s_per_atom_step"],
            "analysis_over_run_max": max(r["ratio"] for r in ratios.values()),
            "alpha_beta_over_alpha": ab, "mpi2_speedup_3d": cube["speedup"], "driver_checks_fraction": checks,
            "fracture_1e6_wall_s": frac["run_wall_s"] + frac["report_wall_s"]}
