@@ -21,6 +21,7 @@ from .errors import CaseError
 MAX_STEPS = 10_000_000  # a step count beyond this needs --allow-large
 BYTES_PER_PARTICLE = 3000
 DUMP_LINE_BYTES = 220  # id type x y z vx vy vz v_fd at %.17g
+DUMP_FLOATS = 7  # of them floats written with outputs.dump_digits digits
 BOND_LINE_BYTES = 14  # bonds.dump: two ids per intact bond
 SERIES_VALUE_BYTES = 25
 BONDS_PER_PARTICLE = {"chain": 1, "triangular": 3, "cubic_fd": 9}
@@ -34,10 +35,13 @@ class Estimate:
     dt: float
     memory_bytes: float
     output_bytes: float
+    frames: int = 0  # dump frames (dump.lammpstrj, and bonds.dump when breaking)
+    frame_bytes: float = 0.0  # one frame of both
 
     def line(self):
         return (f"{self.particles:,} particles, {self.steps:,} steps of {self.dt:.3g} s, about "
-                f"{_size(self.memory_bytes)} of memory and {_size(self.output_bytes)} of output, "
+                f"{_size(self.memory_bytes)} of memory and {_size(self.output_bytes)} of output "
+                f"({self.frames:,} dump frames of {_size(self.frame_bytes)}), "
                 f"~{_duration(self.particles * self.steps / RATE)} on one core")
 
 
@@ -84,11 +88,12 @@ def estimate(case, particles=None, steps=None, dt=None):
             steps = _thermal_steps(case)
     n = _cells(case) if particles is None else particles
     out = case.outputs
-    frames = steps // out.dump_every + 2
-    per_frame = n * DUMP_LINE_BYTES + (n * BONDS_PER_PARTICLE[case.lattice.kind] * BOND_LINE_BYTES
+    frames = steps // out.dump_every + 1 + (steps % out.dump_every != 0)  # step 0, every dump_every, the last
+    line = DUMP_LINE_BYTES - DUMP_FLOATS * (17 - out.dump_digits)  # fewer digits, shorter numbers
+    per_frame = n * line + (n * BONDS_PER_PARTICLE[case.lattice.kind] * BOND_LINE_BYTES
                                        if case.interaction.breaking else 0)
     series = (steps // out.series_every + 1) * 40 * SERIES_VALUE_BYTES
-    return Estimate(n, steps, dt, n * BYTES_PER_PARTICLE, frames * per_frame + series)
+    return Estimate(n, steps, dt, n * BYTES_PER_PARTICLE, frames * per_frame + series, frames, per_frame)
 
 
 def _thermal_steps(case):

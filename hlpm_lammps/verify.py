@@ -176,9 +176,15 @@ def _lammps_ranks(base, ranks, progress, overwrite):
 
 def compare(case, base, progress=False, ranks=1, overwrite=False):
     """Run the reference engine, LAMMPS (on ``ranks`` MPI ranks) and LAMMPS' round-off twin on the
-    case into base/reference, base/lammps and base/lammps_twin; returns :func:`compare_rundirs`."""
+    case into base/reference, base/lammps and base/lammps_twin (dumps at 17 digits, whatever
+    outputs.dump_digits says); returns :func:`compare_rundirs`."""
+    from .case import Case
     from .runner import run_case
 
+    if case.outputs.dump_digits != 17:  # the frames are compared to round-off
+        d = case.to_dict()
+        d["outputs"]["dump_digits"] = 17
+        case = Case.from_dict(d)
     base = Path(base)
     base.mkdir(parents=True, exist_ok=True)
     run_case(case, engine="reference", outdir=base / "reference", progress=progress, overwrite=overwrite)

@@ -22,6 +22,7 @@ BAD = [
     (("protocol.dt=1e-6",), r"protocol\.dt = 1e-06 s is above the stability limit 2/omega_max = 5\.033e-07 s"),
     (('outputs.probes=[{name="L4", at=[0.5, 0.5]}, {name="L2", at_frac=[0.5, 0.5]}]',), r"outputs\.probes\.0\.at = .*outside the body"),
     (("outputs.probes.0.at_frac=[1.5, 0.5]",), r"at_frac = \[1\.5, 0\.5, 0\.0\]: fractions must be in \[0, 1\]"),
+    (("outputs.dump_digits=20",), r"outputs\.dump_digits = 20: must be an integer in \[6, 17\]"),
     (("lattice.kind='hexagonal'",), r"lattice\.kind = 'hexagonal': must be one of chain, triangular, cubic_fd"),
     (("protocol.dt_safety=1.2",), r"protocol\.dt_safety = 1\.2: must be in \(0, 1\)"),
     (("loads.0.where='lefft'",), r"loads\.0\.where = 'lefft': must be one of .* \(did you mean 'left'\?\)"),

@@ -25,9 +25,19 @@ def old_case(name, *overrides):
     return load_case(OLD / f"{name}.toml", list(overrides))
 
 
+ADDED_SINCE = {("outputs", "dump_digits"): 17}  # fields added after 1985bf0, and their defaults
+
+
 def _json(d):
     """The JSON text of a resolved dict: tuples become lists, 1 and 1.0 stay apart."""
     return json.dumps(json.loads(json.dumps(d)), sort_keys=True)
+
+
+def _as_1985bf0(d):
+    """A resolved dict of today without the fields added since 1985bf0, each at its default."""
+    for (table, key), default in ADDED_SINCE.items():
+        assert d[table].pop(key) == default
+    return d
 
 
 def test_reference_covers_every_shipped_case():
@@ -38,7 +48,7 @@ def test_reference_covers_every_shipped_case():
 
 @pytest.mark.parametrize("name", CASES)
 def test_resolved_case_as_1985bf0(name):
-    assert _json(old_case(name).to_dict()) == _json(REF["cases"][name])
+    assert _json(_as_1985bf0(old_case(name).to_dict())) == _json(REF["cases"][name])
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -52,7 +62,7 @@ def test_shipped_case_resolves_as_its_1985bf0_file(name):
 @pytest.mark.parametrize("key", sorted(REF["overrides"]))
 def test_overrides_resolve_as_1985bf0(key):
     entry = REF["overrides"][key]
-    assert _json(old_case(entry["case"], *entry["set"]).to_dict()) == _json(entry["resolved"])
+    assert _json(_as_1985bf0(old_case(entry["case"], *entry["set"]).to_dict())) == _json(entry["resolved"])
 
 
 def test_reference_holds_the_named_overrides():

@@ -15,14 +15,18 @@ ENGINES = ["reference", "lammps"]
 EPS32 = 2.0 ** -24  # float32 rounding, relative
 
 
+def _small_beam_sets():
+    return ("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
+            'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
+            "impactor.position=[0.02, 0.0109]", "impactor.radius=0.005", "impactor.velocity=[0.0, -50.0]",
+            "protocol.duration=1.5e-4", "outputs.dump_every=100", "outputs.series_every=10",
+            "outputs.images=false")
+
+
 def _small_beam():
     """The nylon 6,6 drop-weight beam shrunk to 41 x 7 particles on two rollers, hit at 50 m/s:
     600 steps, 7 dump frames, bonds break under the nose (impactor + 2 supports: 3 rigid atoms)."""
-    return case("nylon66_indentation", "geometry.bodies.0.size=[0.04, 0.006]", "lattice.r0=1.0e-3",
-                'supports=[{center=[0.005, -0.0055], radius=0.005}, {center=[0.035, -0.0055], radius=0.005}]',
-                "impactor.position=[0.02, 0.0109]", "impactor.radius=0.005", "impactor.velocity=[0.0, -50.0]",
-                "protocol.duration=1.5e-4", "outputs.dump_every=100", "outputs.series_every=10",
-                "outputs.images=false")
+    return case(*_small_beam_sets())
 
 
 @pytest.fixture(scope="module", params=ENGINES)
@@ -136,3 +140,25 @@ def test_cli_export_not_a_run(tmp_path):
     assert not (tmp_path / "x.extxyz").exists()
     with pytest.raises(NotARun):
         universe(tmp_path)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_dump_digits_nine_halves_the_dump_and_reads_the_same(engine, tmp_path):
+    """outputs.dump_digits = 9: each float to 9 significant digits (within half a unit of its 9th
+    digit of the 17-digit run's), the file about half as big, the physics untouched (the same
+    broken bonds), and MDAnalysis reads it as it reads the full one."""
+    runs = {}
+    for digits in (17, 9):
+        out = tmp_path / str(digits)
+        summary, _ = run_case(case(*_small_beam_sets(), f"outputs.dump_digits={digits}"), engine=engine, outdir=out,
+                              progress=False)
+        runs[digits] = out, summary
+    (full, s17), (short, s9) = runs[17], runs[9]
+    assert s9["bonds_broken"] == s17["bonds_broken"] > 0
+    size = {d: (o / "dump.lammpstrj").stat().st_size for d, (o, _) in runs.items()}
+    assert size[9] < 0.7 * size[17]
+    for (_, _, a), (_, _, b) in zip(iter_dump(full / "dump.lammpstrj"), iter_dump(short / "dump.lammpstrj"), strict=True):
+        for name in ("x", "y", "vx", "vy", "v_fd"):
+            assert np.all(np.abs(b[name] - a[name]) <= 5e-9 * np.abs(a[name]) + 1e-300)
+    u = universe(short)
+    assert u.trajectory.n_frames == len(list(iter_dump(short / "dump.lammpstrj")))

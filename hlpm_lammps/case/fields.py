@@ -69,20 +69,24 @@ def Num(default=REQUIRED, description="", *, positive=False, lo=None, hi=None, s
                      _field(default, description, bounds)]
 
 
-def Int(default=REQUIRED, description="", *, ge=None, note=""):
+def Int(default=REQUIRED, description="", *, ge=None, le=None, note=""):
     """An integer (not a bool); None is allowed only where it is the default."""
-    need = "must be an integer" + ("" if ge is None else f" >= {ge}") + (f" {note}" if note else "")
+    bound = (f" in [{ge}, {le}]" if ge is not None and le is not None else
+             "" if ge is None and le is None else f" >= {ge}" if le is None else f" <= {le}")
+    need = "must be an integer" + bound + (f" {note}" if note else "")
 
     def check(v):
         if v is None and default is None:
             return None
-        if not isinstance(v, int) or isinstance(v, bool) or ge is not None and v < ge:
+        if (not isinstance(v, int) or isinstance(v, bool) or ge is not None and v < ge
+                or le is not None and v > le):
             fail(f"{{loc}} = {v!r}: {need}")
         return v
 
     kind = int if default is not None else int | None
+    bounds = {k: b for k, b in (("minimum", ge), ("maximum", le)) if b is not None}
     return Annotated[kind, BeforeValidator(check), WithJsonSchema({"type": "integer"}),
-                     _field(default, description, None if ge is None else {"minimum": ge})]
+                     _field(default, description, bounds or None)]
 
 
 def Flag(default, description=""):

@@ -74,6 +74,8 @@ class OutputsSpec(Spec):
 
     dump_every: Int(100, "steps between dump frames (the last step is dumped too)", ge=1,
                     note="(steps)")
+    dump_digits: Int(17, "significant digits of the dump's floats: 17 round-trips every double (hlpm verify needs it); "
+                         "9 (a float's precision) halves the dump", ge=6, le=17)
     series_every: Int(1, "steps between rows of series.dat", ge=1, note="(steps)")
     thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, note="(steps)")
     probes: Items(ProbeSpec, "probes, [[outputs.probes]]")

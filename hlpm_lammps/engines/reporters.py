@@ -77,7 +77,7 @@ class DumpReporter:
                 "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "v_fd": fd}
         if T is not None:
             cols["d_T"] = T
-        write_dump_frame(self.fh, step, box, cols, self.bounds)
+        write_dump_frame(self.fh, step, box, cols, self.bounds, self.model.dump_digits)
 
     def close(self):
         self.fh.close()

@@ -269,6 +269,7 @@ def render(model):
         series_every=model.series_every,
         series_values=" ".join(series_names(model)),
         dump_every=model.dump_every,
+        dump_digits=model.dump_digits,
         bond_dump=(
             "compute         bl all property/local batom1 batom2\n"
             f"dump            bonds all local {model.dump_every} bonds.dump c_bl[1] c_bl[2]"
@@ -296,7 +297,7 @@ def final_frame(model):
         return ["# (the last step is a dump frame)"]
     lines = ["# the last step, off the dump interval: its frames appended",
              f"write_dump      all custom dump.lammpstrj id type x y z vx vy vz v_fd{dump_extra(model)} "
-             "modify sort id format float %.17g append yes"]
+             f"modify sort id format float %.{model.dump_digits}g append yes"]
     if model.breaking:
         lines.append("write_dump      all local bonds.dump c_bl[1] c_bl[2] modify append yes")
     return lines

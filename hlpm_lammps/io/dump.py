@@ -66,8 +66,9 @@ def last_frame(path):
     return frame
 
 
-def write_dump_frame(fh, step, box, columns, bounds="ss ss pp"):
-    """Append one frame in LAMMPS ``dump custom`` text format (columns: name -> array)."""
+def write_dump_frame(fh, step, box, columns, bounds="ss ss pp", digits=17):
+    """Append one frame in LAMMPS ``dump custom`` text format (columns: name -> array; floats with
+    ``digits`` significant digits, as ``dump_modify format float %.<digits>g``)."""
     names = list(columns)
     n = len(columns[names[0]])
     fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\n")
@@ -76,7 +77,7 @@ def write_dump_frame(fh, step, box, columns, bounds="ss ss pp"):
         fh.write(f"{lo:.16e} {hi:.16e}\n")
     fh.write("ITEM: ATOMS " + " ".join(names) + "\n")
     ints = {"id", "type", "mol"}
-    fmt = " ".join("%d" if nm in ints else "%.17g" for nm in names) + "\n"
+    fmt = " ".join("%d" if nm in ints else f"%.{digits}g" for nm in names) + "\n"
     arr = np.column_stack([columns[nm] for nm in names]).astype(float)
     fh.write((fmt * n) % tuple(arr.ravel().tolist()))
 
