@@ -170,12 +170,16 @@ def analysis_ratios(work, names):
 
 
 def angles_ratio(work, n, steps):
+    """Throughput of alpha_beta over alpha's on one plate, with each angular form (harmonic: the
+    paper's; cosine: interaction.angle_form = 'cosine')."""
     loops = {}
-    for law, nu in (("alpha", 1 / 3), ("alpha_beta", 0.21)):
-        model, d = deck_of(work, f"law_{law}", plate_case(n, steps, law, nu))
-        loops[law] = lmp(d)[0] / (model.n_particles * steps)
-    log(f"alpha_beta over alpha (throughput): {loops['alpha'] / loops['alpha_beta']:.3f}")
-    return loops["alpha"] / loops["alpha_beta"]
+    for name, law, nu, extra in (("alpha", "alpha", 1 / 3, ()), ("harmonic", "alpha_beta", 0.21, ()),
+                                 ("cosine", "alpha_beta", 0.21, ("interaction.angle_form='cosine'",))):
+        model, d = deck_of(work, f"law_{name}", plate_case(n, steps, law, nu, extra))
+        loops[name] = lmp(d)[0] / (model.n_particles * steps)
+    out = {form: loops["alpha"] / loops[form] for form in ("harmonic", "cosine")}
+    log(f"alpha_beta over alpha (throughput): harmonic angles {out['harmonic']:.3f}, cosine angles {out['cosine']:.3f}")
+    return out
 
 
 def compression_checks(work, n, steps):
@@ -260,7 +264,7 @@ def main():
            "cost_flatness_beyond_cache": cost(beyond), "sizes_beyond_cache": [r["particles"] for r in beyond],
            "cost_1e4_over_1e6": rows[0]["s_per_atom_step"] / next(r for r in rows if r["particles"] >= 0.9e6)["s_per_atom_step"],
            "analysis_over_run_max": max(r["ratio"] for r in ratios.values()),
-           "alpha_beta_over_alpha": ab, "mpi2_speedup_3d": cube["speedup"], "driver_checks_fraction": checks,
+           "alpha_beta_over_alpha": ab["cosine"], "alpha_beta_harmonic_over_alpha": ab["harmonic"], "mpi2_speedup_3d": cube["speedup"], "driver_checks_fraction": checks,
            "fracture_1e6_wall_s": frac["run_wall_s"] + frac["report_wall_s"]}
     print(json.dumps(out))
 

@@ -86,6 +86,8 @@ class AngleForces:
     """Three-body terms on angles (a, centre, b), one style per model (LAMMPS' formulas):
 
     - harmonic: E = K (theta - theta0)^2, K the LAMMPS coefficient = beta / 2 (J/rad^2);
+    - cosine: E = K (cos theta - cos theta0)^2, K = beta / (2 sin^2 theta0) (J; angle_style
+      hlpm/cosine, LAMMPS' cosine/squared formulas);
     - cross: E = kss (r1 - r0)(r2 - r0), r1, r2 the lengths centre-a and centre-b (angle_style
       cross with kbs0 = kbs1 = 0): F_a = -kss (r2 - r0) u1, F_b = -kss (r1 - r0) u2.
     """
@@ -97,11 +99,12 @@ class AngleForces:
         self.triplets = model.angles.copy()
         self.atype = model.angle_type.copy()
         types = model.angle_types
-        self.cross = bool(types) and types[0].style == "cross"
-        if any((at.style == "cross") != self.cross for at in types):
+        self.style = types[0].style if types else "harmonic"
+        if any(at.style != self.style for at in types):
             raise ValueError("one angle style per model")
+        self.cross = self.style == "cross"
         per = lambda name: np.array([getattr(at, name) for at in types])[self.atype] if len(self.atype) else np.zeros(0)  # noqa: E731
-        self.K = per("kss") if self.cross else 0.5 * per("beta")
+        self.K = {"cross": lambda: per("kss"), "cosine": lambda: per("k_cosine")}.get(self.style, lambda: 0.5 * per("beta"))()
         self.theta0 = per("theta0")
         self.r0 = per("r0")
 
@@ -124,6 +127,13 @@ class AngleForces:
             return f1, f3, K * dr1 * dr2
         c = (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1] + d1[:, 2] * d2[:, 2]) / (r1 * r2)
         c = np.clip(c, -1.0, 1.0)
+        if self.style == "cosine":
+            dc = c - np.cos(theta0)
+            a = 2.0 * K * dc
+            a11, a12, a22 = a * c / rsq1, -a / (r1 * r2), a * c / rsq2
+            f1 = a11[:, None] * d1 + a12[:, None] * d2
+            f3 = a22[:, None] * d2 + a12[:, None] * d1
+            return f1, f3, K * dc * dc
         s = np.sqrt(1.0 - c * c)
         s = 1.0 / np.maximum(s, self.SMALL)
         dtheta = np.arccos(c) - theta0
@@ -158,6 +168,8 @@ class AngleForces:
         if self.cross:
             _, _, _, _, r1, r2 = self._vectors(x, self.triplets[index])
             return self.K[index] * (r1 - self.r0[index]) * (r2 - self.r0[index])
+        if self.style == "cosine":
+            return self._forces(x, index)[2]
         dtheta = self.theta(x, index) - self.theta0[index]
         return self.K[index] * dtheta * dtheta
 

@@ -73,10 +73,12 @@ def test_compressive_breaks_identical_on_both_engines(every, tmp_path):
     assert np.allclose(ref["v_released"], lmp["v_released"], rtol=1e-9, atol=1e-12 * ref["v_released"].max())
 
 
-def test_compression_with_angles_identical_on_both_engines(tmp_path):
-    """alpha-beta strip (16 rows) driven at 60 m/s with eps_compression = 0.03: a crushed bond takes
-    its angles with it on both engines; same broken bonds, same surviving angles."""
-    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
+@pytest.mark.parametrize("form", ["harmonic", "cosine"])
+def test_compression_with_angles_identical_on_both_engines(form, tmp_path):
+    """alpha-beta strip (16 rows) driven at 60 m/s with eps_compression = 0.03, with either angular
+    form: a crushed bond takes its angles with it on both engines; same broken bonds (in tension
+    too), same surviving angles."""
+    m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21", f"interaction.angle_form='{form}'",
               "interaction.eps_compression=0.03", "geometry.bodies.0.size=[0.127, 0.012991]")
     res = run_both(m, tmp_path)
     crushed = {e: read_series(tmp_path / e / "series.dat")["v_ncomp"][-1] for e in ENGINES}

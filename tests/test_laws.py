@@ -7,6 +7,7 @@ LAMMPS, stability limits, and broken-bond/angle bookkeeping on both engines.
 
 import dataclasses
 import json
+import math
 import subprocess
 import sys
 
@@ -80,13 +81,47 @@ def _perturbed(m, scale=0.02, seed=3):
     return dataclasses.replace(m, positions=m.positions + d)
 
 
-LAWS = [("alpha_beta", 0.21), ("alpha_beta", -0.5), ("alpha_cross", 0.443), ("two_layer", 1 / 3)]
+COSINE = ("interaction.angle_form='cosine'",)
+LAWS = [("alpha_beta", 0.21, ()), ("alpha_beta", -0.5, ()), ("alpha_cross", 0.443, ()), ("two_layer", 1 / 3, ()),
+        ("alpha_beta", 0.21, COSINE)]
 
 
-@pytest.mark.parametrize("law,nu", LAWS)
-def test_forces_are_minus_energy_gradient(law, nu):
+@pytest.mark.parametrize("nu,plane", [(0.21, "stress"), (-0.5, "stress"), (0.2, "strain")])
+def test_calibration_cosine_angles(nu, plane):
+    """The cosine angular form has harmonic's stiffness at 60 degrees: the same virtual tension test
+    passes with the same bounds, and E and nu come out within 1e-4 of the harmonic form's (the strip
+    is pulled to a strain of 1e-4 or so, where the two forms part by ~cot(60) x 1e-4)."""
+    base = ("wave_2d_dynamic", "interaction.law='alpha_beta'", f"material.nu={nu}", f"lattice.plane='{plane}'")
+    r, h = calibrate(case(*base, *COSINE)), calibrate(case(*base))
+    assert abs(r["E_rel_error"]) < 0.02 and abs(r["nu_error"]) < 0.005
+    assert abs(r["E_measured_Pa"] / h["E_measured_Pa"] - 1) < 1e-4 and abs(r["nu_measured"] - h["nu_measured"]) < 1e-4
+
+
+def test_cosine_angle_energy_against_harmonic():
+    """One 60-degree angle turned by dtheta: E_cos = K (cos theta - 1/2)^2 with K = beta / (2 sin^2 60),
+    whose ratio to beta/2 dtheta^2 is (1 + cot(60) dtheta / 2)^2 to first order, 1 + 0.577 dtheta
+    (docs/physics.md#angular-form: dtheta = -0.02, 1.16 % below; +0.02, 1.14 % above)."""
+    from hlpm_lammps.forces import AngleForces
+
+    m = model("wave_2d_dynamic", "interaction.law='alpha_beta'", "material.nu=0.21", *SMALL, *COSINE)
+    beta = m.angle_types[0].beta
+    a = AngleForces(m)
+    for dtheta in (-0.05, -0.02, 0.01, 0.02, 0.05):
+        th = math.pi / 3 + dtheta
+        x = np.zeros((m.n_particles, 3))
+        t = m.angles[0]
+        x[t[0]] = (1e-3, 0.0, 0.0)
+        x[t[2]] = (1e-3 * math.cos(th), 1e-3 * math.sin(th), 0.0)
+        e = float(a.energy_of(x, np.array([0]))[0])
+        assert e == pytest.approx(beta / (2 * math.sin(math.pi / 3) ** 2) * (math.cos(th) - 0.5) ** 2, rel=1e-12)
+        ratio = e / (0.5 * beta * dtheta**2)
+        assert ratio == pytest.approx((1 + dtheta / (2 * math.sqrt(3))) ** 2, abs=0.5 * dtheta**2)
+
+
+@pytest.mark.parametrize("law,nu,extra", LAWS)
+def test_forces_are_minus_energy_gradient(law, nu, extra):
     """F = -dE/dx: central differences of the total energy, step 1e-6 r0, to 1e-6 of max |F|."""
-    m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}", *SMALL))
+    m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}", *SMALL, *extra))
     field = ForceField(m)
     f, _ = field.compute(m.positions)
     rng = np.random.default_rng(0)
@@ -100,9 +135,9 @@ def test_forces_are_minus_energy_gradient(law, nu):
             assert fd == pytest.approx(f[i, a], abs=1e-6 * np.abs(f).max())
 
 
-@pytest.mark.parametrize("law,nu", LAWS)
-def test_forces_match_lammps(law, nu, tmp_path):
-    m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}"))
+@pytest.mark.parametrize("law,nu,extra", LAWS)
+def test_forces_match_lammps(law, nu, extra, tmp_path):
+    m = _perturbed(model("wave_2d_dynamic", f"interaction.law='{law}'", f"material.nu={nu}", *extra))
     f_ref = get_engine("reference").initial_forces(m, tmp_path)
     f_lmp = get_engine("lammps").initial_forces(m, tmp_path)
     assert np.max(np.abs(f_lmp - f_ref)) <= 1e-10 * np.max(np.abs(f_ref))

@@ -116,6 +116,10 @@ class InteractionSpec(Spec):
                          lo=1e-6, hi=0.5)
     angle_limits: Vector((2,), None, "[theta_c, theta_t], degrees: an angular term outside them is removed "
                                      "(alpha_beta, alpha_cross)")
+    angle_form: Choice(("harmonic", "cosine"), "harmonic",
+                       "alpha_beta's angular spring: harmonic, beta/2 (theta - theta0)^2 (the paper's), or cosine, "
+                       "K (cos theta - cos theta0)^2 with the same stiffness at theta0 (~1 % apart at a 0.02 rad "
+                       "turn; no acos, 1.6x faster on LAMMPS)")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -142,5 +146,8 @@ class InteractionSpec(Spec):
                      "(degrees; the lattice's angles rest at 60)")
             if not self.breaking:
                 fail("{loc}.angle_limits: needs {loc}.breaking = true")
+        if self.angle_form != "harmonic" and self.law != "alpha_beta":
+            fail(f"{{loc}}.angle_form = '{self.angle_form}': only law = 'alpha_beta' has angular springs "
+                 f"(law = '{self.law}')")
         return self
 

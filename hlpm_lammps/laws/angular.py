@@ -17,9 +17,12 @@ class _Angular(Law):
     def angle_lines(self, n_types, units):
         """``angle_style`` and one ``angle_coeff`` per angle type."""
         at = self.angle_type
-        lines = [f"angle_style     {at.style}"]
+        lines = [f"angle_style     {'hlpm/cosine' if at.style == 'cosine' else at.style}"]
         for t in range(n_types):
-            if at.style == "cross":
+            if at.style == "cosine":
+                lines.append(f"angle_coeff     {t + 1} {deck_number(at.k_cosine, 'energy', units)} "
+                             f"{deck_number(at.theta0_deg, '1', units)}")
+            elif at.style == "cross":
                 r0 = deck_number(at.r0, "length", units)
                 lines.append(f"angle_coeff     {t + 1} {deck_number(at.kss, 'stiffness', units)} 0.0 0.0 {r0} {r0} "
                              f"{deck_number(at.theta0_deg, '1', units)}")
@@ -41,7 +44,7 @@ class AlphaBeta(_Angular):
         k, beta = potentials.alpha_beta_constants(material, lattice)
         return cls(lattice.kind, lattice.r0, (1.0,), (k,),
                    cls.make_bond_types((k,), (1.0,), lattice.r0, eps, interaction.eps_compression),
-                   AngleType(beta, 60.0), {"beta_J_per_rad2": beta}, nu=material.nu)
+                   AngleType(beta, 60.0, interaction.angle_form), {"beta_J_per_rad2": beta}, nu=material.nu)
 
     def omega_max(self, mass, structure=None):
         if self.nu >= ALPHA_BETA_CLOSED_FORM_NU:

@@ -59,7 +59,9 @@ class AngleType:
     """A three-body term on an angle (a, centre, b).
 
     style "harmonic": angular spring U = beta/2 (theta - theta0)^2 (beta in J/rad^2, theta0_deg in
-    degrees), LAMMPS ``angle_style harmonic``.  style "cross": stretch-stretch coupling
+    degrees), LAMMPS ``angle_style harmonic``.  style "cosine": U = K (cos theta - cos theta0)^2,
+    K = beta / (2 sin^2 theta0) (the same stiffness beta at theta0), the plugin's ``angle_style
+    hlpm/cosine`` (LAMMPS' cosine/squared form).  style "cross": stretch-stretch coupling
     U = kss (r_ca - r0)(r_cb - r0) (kss in N/m, r0 in m), LAMMPS ``angle_style cross`` with its
     bond-angle terms zero.
     """
@@ -74,6 +76,11 @@ class AngleType:
     def theta0(self):
         """Rest angle in rad, converted as LAMMPS does (DEG2RAD * degrees)."""
         return (math.pi / 180.0) * self.theta0_deg
+
+    @property
+    def k_cosine(self):
+        """The cosine style's K (J): beta / (2 sin^2 theta0)."""
+        return self.beta / (2.0 * math.sin(self.theta0) ** 2)
 
 
 @dataclass(frozen=True)

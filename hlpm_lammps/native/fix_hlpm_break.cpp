@@ -1274,6 +1274,149 @@ class BondHlpmThermal : public Bond {
 };
 
 // fix hlpm/break's uses of bond_style hlpm/thermal (which has to be complete here)
+// angle_style hlpm/cosine: E = K (cos theta - cos theta0)^2 (LAMMPS' cosine/squared form; angle_coeff
+// T K theta0_deg).  hlpm_lammps' cheaper angular spring (interaction.angle_form = "cosine",
+// docs/physics.md#angular-form): no acos per angle (a third of harmonic's time here), and the same
+// stiffness as harmonic K_h (theta - theta0)^2 at theta0 when K = K_h / sin^2 theta0.  One division
+// and one square root per angle (1 / (r1^2 r2^2) and its root), flat position and force arrays, and
+// the centre atom's force summed over its consecutive angles before it is stored.
+class AngleHlpmCosine : public Angle {
+ public:
+  AngleHlpmCosine(LAMMPS *lmp) : Angle(lmp) {}
+
+  ~AngleHlpmCosine() override
+  {
+    if (allocated) {
+      memory->destroy(setflag);
+      memory->destroy(k);
+      memory->destroy(theta0);
+      memory->destroy(c0);
+    }
+  }
+
+  void compute(int eflag, int vflag) override
+  {
+    ev_init(eflag, vflag);
+    const double *x = atom->x[0];  // contiguous n x 3 (memory->create)
+    double *f = atom->f[0];
+    int **al = neighbor->anglelist;
+    int nal = neighbor->nanglelist, nlocal = atom->nlocal, newton = force->newton_bond;
+    int centre = -1;
+    double fc[3] = {0.0, 0.0, 0.0};
+    for (int n = 0; n < nal; n++) {
+      int i1 = al[n][0], i2 = al[n][1], i3 = al[n][2], t = al[n][3];
+      if (i2 != centre) {
+        if (centre >= 0)
+          for (int d = 0; d < 3; d++) f[3 * centre + d] += fc[d];
+        centre = i2;
+        fc[0] = fc[1] = fc[2] = 0.0;
+      }
+      double d1[3], d2[3];
+      for (int d = 0; d < 3; d++) {
+        d1[d] = x[3 * i1 + d] - x[3 * i2 + d];
+        d2[d] = x[3 * i3 + d] - x[3 * i2 + d];
+      }
+      double rsq1 = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2];
+      double rsq2 = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2];
+      double q = 1.0 / (rsq1 * rsq2), ir = std::sqrt(q);  // 1 / (r1 r2)
+      double c = (d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) * ir;
+      c = std::max(-1.0, std::min(1.0, c));
+      double dc = c - c0[t];
+      double tk = k[t] * dc;
+      double a = 2.0 * tk;
+      double a11 = a * c * q * rsq2, a12 = -a * ir, a22 = a * c * q * rsq1;  // a c / r1^2, -a / (r1 r2), a c / r2^2
+      double f1[3], f3[3];
+      for (int d = 0; d < 3; d++) {
+        f1[d] = a11 * d1[d] + a12 * d2[d];
+        f3[d] = a22 * d2[d] + a12 * d1[d];
+      }
+      if (newton || i1 < nlocal)
+        for (int d = 0; d < 3; d++) f[3 * i1 + d] += f1[d];
+      if (newton || i2 < nlocal)
+        for (int d = 0; d < 3; d++) fc[d] -= f1[d] + f3[d];
+      if (newton || i3 < nlocal)
+        for (int d = 0; d < 3; d++) f[3 * i3 + d] += f3[d];
+      if (evflag) ev_tally(i1, i2, i3, nlocal, newton, eflag ? tk * dc : 0.0, f1, f3, d1[0], d1[1], d1[2], d2[0], d2[1], d2[2]);
+    }
+    if (centre >= 0)
+      for (int d = 0; d < 3; d++) f[3 * centre + d] += fc[d];
+  }
+
+  void coeff(int narg, char **arg) override
+  {
+    if (narg != 3) error->all(FLERR, "angle_coeff for hlpm/cosine: type K theta0 (degrees)");
+    if (!allocated) allocate();
+    int lo, hi;
+    utils::bounds(FLERR, arg[0], 1, atom->nangletypes, lo, hi, error);
+    for (int t = lo; t <= hi; t++) {
+      k[t] = std::atof(arg[1]);
+      theta0[t] = (M_PI / 180.0) * std::atof(arg[2]);  // as LAMMPS converts (DEG2RAD * degrees)
+      c0[t] = std::cos(theta0[t]);
+      setflag[t] = 1;
+    }
+  }
+
+  double equilibrium_angle(int t) override { return theta0[t]; }
+
+  void write_restart(FILE *fp) override
+  {
+    int n = atom->nangletypes;
+    std::fwrite(&k[1], sizeof(double), n, fp);
+    std::fwrite(&theta0[1], sizeof(double), n, fp);
+  }
+
+  void read_restart(FILE *fp) override
+  {
+    allocate();
+    int n = atom->nangletypes;
+    if (comm->me == 0) {
+      utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
+      utils::sfread(FLERR, &theta0[1], sizeof(double), n, fp, nullptr, error);
+    }
+    MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
+    MPI_Bcast(&theta0[1], n, MPI_DOUBLE, 0, world);
+    for (int t = 1; t <= n; t++) {
+      c0[t] = std::cos(theta0[t]);
+      setflag[t] = 1;
+    }
+  }
+
+  void write_data(FILE *fp) override
+  {
+    for (int t = 1; t <= atom->nangletypes; t++) std::fprintf(fp, "%d %.17g %.17g\n", t, k[t], theta0[t] * 180.0 / M_PI);
+  }
+
+  double single(int t, int i1, int i2, int i3) override
+  {
+    double **x = atom->x;
+    double d1[3], d2[3];
+    for (int d = 0; d < 3; d++) {
+      d1[d] = x[i1][d] - x[i2][d];
+      d2[d] = x[i3][d] - x[i2][d];
+    }
+    double rsq1 = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2];
+    double rsq2 = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2];
+    double c = (d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) * std::sqrt(1.0 / (rsq1 * rsq2));
+    c = std::max(-1.0, std::min(1.0, c));
+    double dc = c - c0[t];
+    return k[t] * dc * dc;
+  }
+
+ private:
+  double *k = nullptr, *theta0 = nullptr, *c0 = nullptr;
+
+  void allocate()
+  {
+    allocated = 1;
+    int n = atom->nangletypes + 1;
+    memory->create(k, n, "hlpm/cosine:k");
+    memory->create(theta0, n, "hlpm/cosine:theta0");
+    memory->create(c0, n, "hlpm/cosine:c0");
+    memory->create(setflag, n, "hlpm/cosine:setflag");
+    for (int t = 0; t < n; t++) setflag[t] = 0;
+  }
+};
+
 void FixHlpmBreak::init()
 {
   thermal = dynamic_cast<BondHlpmThermal *>(force->bond);  // hybrid sub-styles: not found, r^2 it is
@@ -1314,6 +1457,11 @@ static void *thermal_bond_creator(void *lmp)
   return (void *) new BondHlpmThermal((LAMMPS *) lmp);
 }
 
+static void *cosine_angle_creator(void *lmp)
+{
+  return (void *) new AngleHlpmCosine((LAMMPS *) lmp);
+}
+
 static void *sum_creator(void *lmp, int argc, char **argv)
 {
   return (void *) new FixHlpmSum((LAMMPS *) lmp, argc, argv);
@@ -1338,6 +1486,11 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "hlpm/thermal";
   p.info = "harmonic bond whose rest length follows its temperature (hlpm_lammps)";
   p.creator.v1 = (void *) &thermal_bond_creator;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.style = "angle";
+  p.name = "hlpm/cosine";
+  p.info = "angular spring K (cos theta - cos theta0)^2 (hlpm_lammps)";
+  p.creator.v1 = (void *) &cosine_angle_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
   p.style = "fix";
   p.name = "hlpm/sum";
