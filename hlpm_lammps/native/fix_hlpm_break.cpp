@@ -75,6 +75,7 @@
 #include "bond.h"
 #include "utils.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix.h"
 #include "force.h"
@@ -1279,7 +1280,8 @@ class BondHlpmThermal : public Bond {
 // docs/physics.md#angular-form): no acos per angle (a third of harmonic's time here), and the same
 // stiffness as harmonic K_h (theta - theta0)^2 at theta0 when K = K_h / sin^2 theta0.  One division
 // and one square root per angle (1 / (r1^2 r2^2) and its root), flat position and force arrays, and
-// the centre atom's force summed over its consecutive angles before it is stored.
+// the centre atom's force summed over its consecutive angles before it is stored; in 2D the z terms
+// (exact zeros) are not computed.
 class AngleHlpmCosine : public Angle {
  public:
   AngleHlpmCosine(LAMMPS *lmp) : Angle(lmp) {}
@@ -1297,49 +1299,58 @@ class AngleHlpmCosine : public Angle {
   void compute(int eflag, int vflag) override
   {
     ev_init(eflag, vflag);
-    const double *x = atom->x[0];  // contiguous n x 3 (memory->create)
-    double *f = atom->f[0];
-    int **al = neighbor->anglelist;
+    if (domain->dimension == 2) eval<2>(eflag);  // z is 0 throughout: its terms are exact zeros, skipped
+    else eval<3>(eflag);
+  }
+
+  template <int DIM> void eval(int eflag)
+  {
+    const double *__restrict x = atom->x[0];  // contiguous n x 3 (memory->create), as the lists below
+    double *__restrict f = atom->f[0];
+    const int *al = neighbor->nanglelist ? neighbor->anglelist[0] : nullptr;
     int nal = neighbor->nanglelist, nlocal = atom->nlocal, newton = force->newton_bond;
     int centre = -1;
     double fc[3] = {0.0, 0.0, 0.0};
     for (int n = 0; n < nal; n++) {
-      int i1 = al[n][0], i2 = al[n][1], i3 = al[n][2], t = al[n][3];
+      int i1 = al[4 * n], i2 = al[4 * n + 1], i3 = al[4 * n + 2], t = al[4 * n + 3];
       if (i2 != centre) {
         if (centre >= 0)
-          for (int d = 0; d < 3; d++) f[3 * centre + d] += fc[d];
+          for (int d = 0; d < DIM; d++) f[3 * centre + d] += fc[d];
         centre = i2;
         fc[0] = fc[1] = fc[2] = 0.0;
       }
-      double d1[3], d2[3];
-      for (int d = 0; d < 3; d++) {
+      double d1[3] = {0.0, 0.0, 0.0}, d2[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < DIM; d++) {
         d1[d] = x[3 * i1 + d] - x[3 * i2 + d];
         d2[d] = x[3 * i3 + d] - x[3 * i2 + d];
       }
-      double rsq1 = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2];
-      double rsq2 = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2];
+      double rsq1 = 0.0, rsq2 = 0.0, dot = 0.0;
+      for (int d = 0; d < DIM; d++) {
+        rsq1 += d1[d] * d1[d];
+        rsq2 += d2[d] * d2[d];
+        dot += d1[d] * d2[d];
+      }
       double q = 1.0 / (rsq1 * rsq2), ir = std::sqrt(q);  // 1 / (r1 r2)
-      double c = (d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) * ir;
-      c = std::max(-1.0, std::min(1.0, c));
+      double c = std::max(-1.0, std::min(1.0, dot * ir));
       double dc = c - c0[t];
       double tk = k[t] * dc;
       double a = 2.0 * tk;
       double a11 = a * c * q * rsq2, a12 = -a * ir, a22 = a * c * q * rsq1;  // a c / r1^2, -a / (r1 r2), a c / r2^2
-      double f1[3], f3[3];
-      for (int d = 0; d < 3; d++) {
+      double f1[3] = {0.0, 0.0, 0.0}, f3[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < DIM; d++) {
         f1[d] = a11 * d1[d] + a12 * d2[d];
         f3[d] = a22 * d2[d] + a12 * d1[d];
       }
       if (newton || i1 < nlocal)
-        for (int d = 0; d < 3; d++) f[3 * i1 + d] += f1[d];
+        for (int d = 0; d < DIM; d++) f[3 * i1 + d] += f1[d];
       if (newton || i2 < nlocal)
-        for (int d = 0; d < 3; d++) fc[d] -= f1[d] + f3[d];
+        for (int d = 0; d < DIM; d++) fc[d] -= f1[d] + f3[d];
       if (newton || i3 < nlocal)
-        for (int d = 0; d < 3; d++) f[3 * i3 + d] += f3[d];
+        for (int d = 0; d < DIM; d++) f[3 * i3 + d] += f3[d];
       if (evflag) ev_tally(i1, i2, i3, nlocal, newton, eflag ? tk * dc : 0.0, f1, f3, d1[0], d1[1], d1[2], d2[0], d2[1], d2[2]);
     }
     if (centre >= 0)
-      for (int d = 0; d < 3; d++) f[3 * centre + d] += fc[d];
+      for (int d = 0; d < DIM; d++) f[3 * centre + d] += fc[d];
   }
 
   void coeff(int narg, char **arg) override
