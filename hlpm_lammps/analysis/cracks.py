@@ -85,36 +85,51 @@ def _graph(points, r0):
     return sp.coo_matrix((np.r_[w, w], (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])), shape=(n, n)).tocsr()
 
 
-def _tips(graph, points, active, rank, r0):
-    """The cracks among the active nodes: ({first node: (tip nodes, longest path m)}, each node's
-    crack as its first node (-1 if inactive), each node's predecessor on its shortest path from
-    its crack's first node (-1 at the first node)); rank: each node's place in break order."""
-    from scipy.sparse.csgraph import connected_components, dijkstra
+def _crack(graph, nodes, first, points, r0):
+    """One crack, the broken bonds ``nodes`` (sorted; first: the place in nodes of the crack's
+    first break): (each node's predecessor on its shortest path from the first break, -1 there;
+    its tip nodes; its longest path m)."""
+    from scipy.sparse.csgraph import dijkstra
     from scipy.spatial import cKDTree
 
+    g = graph[nodes][:, nodes]
+    d, before = dijkstra(g, indices=first, return_predecessors=True)
+    pred = np.where(before >= 0, nodes[np.maximum(before, 0)], -1)
+    length = float(dijkstra(g, indices=int(np.argmax(d))).max())
+    pairs = cKDTree(points[nodes]).query_pairs(TIP_RADIUS * r0, output_type="ndarray")
+    around = d.copy()  # the largest path distance within TIP_RADIUS
+    np.maximum.at(around, pairs[:, 0], d[pairs[:, 1]])
+    np.maximum.at(around, pairs[:, 1], d[pairs[:, 0]])
+    tie = np.zeros(len(d), bool)  # an equal neighbour of lower index takes the tip
+    eq = d[pairs[:, 0]] == d[pairs[:, 1]]
+    tie[np.maximum(pairs[eq, 0], pairs[eq, 1])] = True
+    return pred, nodes[(d >= TIP_RADIUS * r0) & (d >= around) & ~tie].tolist(), length
+
+
+def _tips(graph, points, active, rank, r0, known):
+    """The cracks among the active nodes: ({first node: (tip nodes, longest path m)}, each node's
+    crack as its first node (-1 if inactive), each node's predecessor on its shortest path from
+    its crack's first node (-1 at the first node)); rank: each node's place in break order.
+
+    known: {(first node, size): _crack's answer} of the cracks seen at earlier samples, filled
+    here.  Cracks only grow, so a crack of the same first node and size is the same set of
+    broken bonds, and its answer is reused."""
+    from scipy.sparse.csgraph import connected_components
+
     idx = np.flatnonzero(active)
-    sub = graph[idx][:, idx]
-    n_c, lab = connected_components(sub, directed=False)
+    n_c, lab = connected_components(graph[idx][:, idx], directed=False)
+    sizes = np.bincount(lab, minlength=n_c)
     crack_of = np.full(len(active), -1)
     pred = np.full(len(active), -1)
     out = {}
-    for c in range(n_c):
-        members = np.flatnonzero(lab == c)
-        first = members[np.argmin(rank[idx[members]])]
-        crack_of[idx[members]] = idx[first]
-        g = sub[members][:, members]
-        d, before = dijkstra(g, indices=int(np.flatnonzero(members == first)[0]), return_predecessors=True)
-        pred[idx[members]] = np.where(before >= 0, idx[members][np.maximum(before, 0)], -1)
-        length = float(dijkstra(g, indices=int(np.argmax(d))).max())
-        pairs = cKDTree(points[idx[members]]).query_pairs(TIP_RADIUS * r0, output_type="ndarray")
-        around = d.copy()  # the largest path distance within TIP_RADIUS
-        np.maximum.at(around, pairs[:, 0], d[pairs[:, 1]])
-        np.maximum.at(around, pairs[:, 1], d[pairs[:, 0]])
-        tie = np.zeros(len(d), bool)  # an equal neighbour of lower index takes the tip
-        eq = d[pairs[:, 0]] == d[pairs[:, 1]]
-        tie[np.maximum(pairs[eq, 0], pairs[eq, 1])] = True
-        tips = members[(d >= TIP_RADIUS * r0) & (d >= around) & ~tie]
-        out[int(idx[first])] = (idx[tips].tolist(), length)
+    for nodes in np.split(idx[np.argsort(lab, kind="stable")], np.cumsum(sizes)[:-1]):  # by label
+        first = int(np.argmin(rank[nodes]))
+        key = (int(nodes[first]), len(nodes))
+        if key not in known:
+            known[key] = _crack(graph, nodes, first, points, r0)
+        pred[nodes], tips, length = known[key]
+        crack_of[nodes] = key[0]
+        out[key[0]] = (tips, length)
     return out, crack_of, pred
 
 
@@ -143,8 +158,12 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
     samples = np.arange(steps.min() + every, steps.max() + 2 * every, every)
     reach = c_l * every * dt + TIP_RADIUS * r0
     tracks, live, lengths = [], {}, []  # live: crack first node -> [track indices]
+    known, seen, state = {}, -1, None
     for s in samples:
-        found, crack_of, pred = _tips(graph, points, steps <= s, rank, r0)
+        breaks = int(np.count_nonzero(steps <= s))
+        if breaks != seen:  # the cracks change only where a bond broke since the last sample
+            state, seen = _tips(graph, points, steps <= s, rank, r0, known), breaks
+        found, crack_of, pred = state
         lengths.append(sum(length for _, length in found.values()))
         now = {}
         for first, (tips, _) in found.items():
