@@ -47,8 +47,8 @@ def _spall_line(rundir, info, case, depth):
     out = case["outputs"]
     body = next(b for b in info["bodies"] if b["name"] == out["spall_body"])
     axis, side = FACE_AXIS[out.get("spall_rear", "bottom")]
-    x0 = first_frame(rundir / "dump.lammpstrj")[2]
-    coord = np.asarray(x0["xyz"[axis]])[body["first_id"] - 1: body["last_id"]]
+    name = "xyz"[axis]
+    coord = first_frame(rundir / "dump.lammpstrj", (name,))[2][name][body["first_id"] - 1: body["last_id"]]
     rear = coord.min() if side < 0 else coord.max()
     return axis, rear - side * depth, f"spall plane, {depth * 1e3:.3g} mm from the rear face"
 

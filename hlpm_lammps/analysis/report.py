@@ -44,7 +44,7 @@ def _first_break_at_hole(rundir, case, info):
         return None, None  # no hole: no such check
     if len(log) == 0:
         return None, False
-    first = first_frame(rundir / "dump.lammpstrj")[2]
+    first = first_frame(rundir / "dump.lammpstrj", ("x", "y"))[2]
     x0 = np.column_stack([first["x"], first["y"]])
     step0 = log[:, 0].min()
     sel = log[log[:, 0] == step0]

@@ -8,6 +8,10 @@ corner and stores float32, ASE's converts to Angstrom; the analysis needs the fi
 as written (hlpm_lammps.export opens runs in those libraries).
 """
 
+import io
+import mmap
+import os
+
 import numpy as np
 
 
@@ -35,35 +39,72 @@ def write_series(path, names, rows):
             fh.write((fmt * len(rows)) % tuple(rows.ravel().tolist()))
 
 
+class Frame:
+    """One frame of a text ``dump custom`` file: its step, box (3, 2) and column names, its
+    columns parsed when asked for (only those asked for: parsing the text is what reading a dump
+    costs)."""
+
+    def __init__(self, step, box, names, n, text):
+        self.step, self.box, self.names, self.n = step, box, names, n
+        self._text, self._parsed = text, {}
+
+    def columns(self, names=None):
+        """{name: float64 array} of the named columns (default all of them), as written."""
+        names = self.names if names is None else list(names)
+        missing = [nm for nm in names if nm not in self._parsed]
+        if missing:
+            self._parsed.update(zip(missing, self._parse([self.names.index(nm) for nm in missing])))
+        return {nm: self._parsed[nm] for nm in names}
+
+    def _parse(self, usecols):
+        if self.n == 0:
+            return [np.zeros(0) for _ in usecols]
+        # loadtxt's C reader converts only usecols (the same correctly rounded doubles as float())
+        arr = np.loadtxt(io.BytesIO(self._text), usecols=usecols, max_rows=self.n, comments=None, ndmin=2)
+        if len(arr) != self.n:
+            raise ValueError(f"dump frame at step {self.step}: {len(arr)} of its {self.n} rows")
+        return list(arr.T)
+
+
+def frames(path):
+    """Yield a :class:`Frame` for each frame of a text ``dump custom`` file."""
+    if os.path.getsize(path) == 0:
+        return
+    with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+        at = mm.find(b"ITEM: TIMESTEP")
+        while at >= 0:
+            head = []
+            for _ in range(9):  # ITEM: TIMESTEP, step, ITEM: NUMBER OF ATOMS, n, ITEM: BOX BOUNDS, 3 box rows, ITEM: ATOMS
+                end = mm.find(b"\n", at)
+                end = len(mm) if end < 0 else end
+                head.append(mm[at:end].decode())
+                at = end + 1
+            step, n = int(head[1]), int(head[3])
+            box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
+            nxt = mm.find(b"ITEM: TIMESTEP", at)
+            yield Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)])
+            at = nxt
+
+
 def iter_dump(path):
     """Yield (step, box (3, 2), columns dict) for each frame of a text ``dump custom`` file."""
-    with open(path) as fh:
-        while True:
-            line = fh.readline()
-            if not line:
-                return
-            if not line.startswith("ITEM: TIMESTEP"):
-                continue
-            step = int(fh.readline())
-            fh.readline()
-            n = int(fh.readline())
-            fh.readline()
-            box = np.array([[float(v) for v in fh.readline().split()[:2]] for _ in range(3)])
-            names = fh.readline().split()[2:]
-            text = "".join(fh.readline() for _ in range(n))
-            arr = np.fromstring(text, sep=" ").reshape(n, len(names)) if n else np.zeros((0, len(names)))
-            yield step, box, {name: arr[:, i] for i, name in enumerate(names)}
+    for frame in frames(path):
+        yield frame.step, frame.box, frame.columns()
 
 
-def first_frame(path):
-    return next(iter_dump(path), None)
+def first_frame(path, names=None):
+    """(step, box, columns dict) of the first frame (its named columns only), or None."""
+    frame = next(frames(path), None)
+    return None if frame is None else (frame.step, frame.box, frame.columns(names))
 
 
-def last_frame(path):
+def last_frame(path, names=None):
+    """(step, box, columns dict) of the last frame (its named columns only), or None; the frames
+    before it are not parsed."""
     frame = None
-    for frame in iter_dump(path):
+    for frame in frames(path):
         pass
-    return frame
+    return None if frame is None else (frame.step, frame.box, frame.columns(names))
 
 
 def write_dump_frame(fh, step, box, columns, bounds="ss ss pp", digits=17):
