@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..io.dump import iter_dump
+from ..io.dump import Frame, frames
 from ..rigid import SURFACE_OFFSET
 
 ENERGY_TOL = 0.01  # |relative_drift| a run may show
@@ -42,38 +42,50 @@ def _speed_bound(info):
     return info["lattice_wave_speed_m_s"] + max(speeds)
 
 
-def _crossings(x, t, info):
-    """Specimen particles (positions x at time t) past a held face (which moves with a velocity
-    load) or inside a round rigid body (rigid positions from the same frame, ids after the
-    specimen's)."""
+def _round_bodies(info):
+    """The round rigid bodies of a run (impactor nose, supports) whose inside counts as crossed."""
+    return ([info["impactor"]] if info.get("impactor") and info["impactor"]["shape"] == "round" else []) + info["supports"]
+
+
+def _positions(frame):
+    cols = frame.columns(("x", "y", "z"))
+    return np.column_stack([cols["x"], cols["y"], cols["z"]])
+
+
+def _crossings(frame, t, info):
+    """Specimen particles (the dump frame's, at time t) past a held face (which moves with a
+    velocity load) or inside a round rigid body (rigid positions from the same frame, ids after
+    the specimen's)."""
     r0 = info["r0_m"]
     n = info["n_particles"]
-    spec, count = x[:n], 0
+    count = 0
     for load in info["loads"]:
         wall = load.get("wall")
         if wall:
             face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
-            beyond = np.flatnonzero(wall["side"] * (spec[:, wall["axis"]] - face) > WALL_SLACK * r0)
-            count += _behind_the_held(spec, beyond, wall, r0)
-    rigid = ([info["impactor"]] if info.get("impactor") and info["impactor"]["shape"] == "round" else []) + info["supports"]
-    for body in rigid:
+            name = "xyz"[wall["axis"]]
+            beyond = np.flatnonzero(wall["side"] * (frame.columns((name,))[name][:n] - face) > WALL_SLACK * r0)
+            count += _behind_the_held(frame, n, beyond, wall, r0)
+    for body in _round_bodies(info):
+        x = _positions(frame)
         centre = x[body["id"] - 1]
         inner = body["contact_cut_m"] - (SURFACE_OFFSET + WALL_SLACK) * r0  # the body's radius less the slack
-        d = np.linalg.norm(spec - centre, axis=1)
+        d = np.linalg.norm(x[:n] - centre, axis=1)
         count += int(np.count_nonzero(d < inner))
     return count
 
 
-def _behind_the_held(spec, beyond, wall, r0):
-    """How many of the particles ``beyond`` a held face's plane lie behind its held particles
-    (within r0/2 of one of them across the face, so between two of them at most a spacing apart):
-    a clamp ring or a bar's end row holds its plane only where its particles are (a plug punched
-    through the ring's opening has not crossed it)."""
+def _behind_the_held(frame, n, beyond, wall, r0):
+    """How many of the specimen particles (the first n of the frame) ``beyond`` a held face's
+    plane lie behind its held particles (within r0/2 of one of them across the face, so between
+    two of them at most a spacing apart): a clamp ring or a bar's end row holds its plane only
+    where its particles are (a plug punched through the ring's opening has not crossed it)."""
     if beyond.size == 0:
         return 0
     from scipy.spatial import cKDTree
 
     across = [a for a in range(3) if a != wall["axis"]]
+    spec = _positions(frame)[:n]
     held = spec[np.asarray(wall["ids"]) - 1][:, across]
     d, _ = cKDTree(held).query(spec[beyond][:, across])
     return int(np.count_nonzero(d <= WALL_SLACK * r0))
@@ -88,25 +100,30 @@ def _closest_pair(x, r0):
 
 @dataclass(frozen=True)
 class DumpScan:
-    """What one pass over dump.lammpstrj gives the health checks (and the analysis its last frame)."""
+    """What one pass over dump.lammpstrj gives the health checks (and the analysis its first and
+    last frames)."""
 
     fastest: float  # m/s, the fastest specimen particle in any frame
     crossed: int  # the most specimen particles past a wall in one frame
+    first: Frame | None  # the first frame (io.dump.Frame: columns parsed on request)
     last: tuple | None  # (step, box, columns) of the last frame, as io.dump.iter_dump yields it
 
 
 def scan_dump(rundir, info):
-    """One pass over the run's dump frames."""
+    """One pass over the run's dump frames, parsing of each the columns the checks read: the
+    velocities, the coordinates across held faces (all three with a round rigid body)."""
     n = info["n_particles"]
-    fastest, crossed, last = 0.0, 0, None
-    for frame in iter_dump(rundir / "dump.lammpstrj"):
-        step, _, cols = frame
+    coords = "xyz" if _round_bodies(info) else sorted({"xyz"[load["wall"]["axis"]] for load in info["loads"] if load.get("wall")})
+    fastest, crossed, first, frame = 0.0, 0, None, None
+    for frame in frames(rundir / "dump.lammpstrj"):
+        if first is None:
+            first = frame
+        cols = frame.columns(("vx", "vy", "vz", *coords))
         v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
-        x = np.column_stack([cols["x"], cols["y"], cols["z"]])
         fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
-        crossed = max(crossed, _crossings(x, step * info["dt_s"], info))
-        last = frame
-    return DumpScan(fastest, crossed, last)
+        crossed = max(crossed, _crossings(frame, frame.step * info["dt_s"], info))
+    last = None if frame is None else (frame.step, frame.box, frame.columns())
+    return DumpScan(fastest, crossed, first, last)
 
 
 def health(rundir, info, case, energy, scan=None, series=None):

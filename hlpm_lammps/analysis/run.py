@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.dump import first_frame, read_series
+from ..io.dump import read_series
 from ..rundir import atomic_write_json, require_rundir
 from . import waves
 from .bonds import broken_bond_log
@@ -30,13 +30,15 @@ def _read_inputs(rundir):
     return info, case, meta
 
 
-def _metrics(rundir, case, info, series, log, frame):
-    """The case's outputs.metrics (and its images) from the run's series, break log and frames."""
+def _metrics(rundir, case, info, series, log, scan):
+    """The case's outputs.metrics (and its images) from the run's series, break log and dump
+    frames (scan: health.scan_dump's)."""
     out = case.get("outputs", {})
     wanted, images = out.get("metrics", []), out.get("images")
+    frame = scan.last
 
     def initial_positions():
-        _, _, first = first_frame(rundir / "dump.lammpstrj")
+        first = scan.first.columns(("x", "y", "z"))
         return np.column_stack([first["x"], first["y"], first["z"]])
 
     metrics = {}
@@ -128,7 +130,7 @@ def analyse(rundir, engine=None, wall_s=None):
     log = broken_bond_log(rundir)
     scan = scan_dump(rundir, info)  # the health checks' pass over the dump, which ends on its last frame
     frame = scan.last
-    metrics, tips = _metrics(rundir, case, info, series, log, frame)
+    metrics, tips = _metrics(rundir, case, info, series, log, scan)
     # the last step reached: the last dump frame's (both engines dump the run's last step, after
     # it; series.dat's rows come every outputs.series_every steps only)
     last_step = max(int(frame[0]) if frame is not None else 0, int(series["TimeStep"][-1]) if len(series["TimeStep"]) else 0)
