@@ -172,13 +172,13 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
             taken, mine = set(), []
             for t in sorted(tips, key=lambda t: steps[t]):
                 p = points[t]
-                best = min((k for k in old if k not in taken), default=None,
-                           key=lambda k: np.linalg.norm(tracks[k].points[-1] - p))
-                if best is not None and np.linalg.norm(tracks[best].points[-1] - p) <= reach:
+                dist = {k: np.linalg.norm(tracks[k].points[-1] - p) for k in old}
+                best = min((k for k in old if k not in taken), default=None, key=dist.get)
+                if best is not None and dist[best] <= reach:
                     taken.add(best)
                     k = best
                 else:
-                    parent = min(old, key=lambda k: np.linalg.norm(tracks[k].points[-1] - p), default=None)
+                    parent = min(old, key=dist.get, default=None)
                     tracks.append(Track(first, parent))
                     k = len(tracks) - 1
                     if parent is not None:  # where it split off: the node its path shares last with the parent's
@@ -189,16 +189,28 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
                 mine.append(k)
             now[first] = mine
         live = now
-    speeds, branching = [], []
-    for k, tr in enumerate(tracks):
-        t, p = np.array(tr.times), np.array(tr.points)
-        for a in range(len(t) - FIT + 1):
-            v = np.polyfit(t[a:a + FIT], p[a:a + FIT], 1)[0]
-            speeds.append((k, float(np.mean(t[a:a + FIT])), float(np.linalg.norm(v))))
-        if tr.parent is not None and len(t) >= FIT:
-            branching.append((steps[tr.junction] * dt, *points[tr.junction]))
-    return CrackTips(tracks, np.array(speeds).reshape(-1, 3), np.array(branching).reshape(-1, 4),
+    branching = [(steps[tr.junction] * dt, *points[tr.junction]) for tr in tracks if tr.parent is not None and len(tr.times) >= FIT]
+    return CrackTips(tracks, np.array(_tip_speeds(tracks)).reshape(-1, 3), np.array(branching).reshape(-1, 4),
                      samples * dt, np.array(lengths), (FIT - 1) * every * dt)
+
+
+def _tip_speeds(tracks):
+    """(track, time s, speed m/s) rows, track by track, window by window: the norm of the
+    least-squares slope of the tip's positions over FIT consecutive samples, at their mean time.
+    The tracks that share a window (the same samples) are fitted in one polyfit: it fits each
+    column of its right-hand side on its own."""
+    shared = {}  # a window's first time -> [(track, its place in the track)]
+    for k, tr in enumerate(tracks):
+        for a in range(len(tr.times) - FIT + 1):
+            shared.setdefault(tr.times[a], []).append((k, a))
+    fits = {}
+    for members in shared.values():
+        k, a = members[0]
+        t = np.array(tracks[k].times[a:a + FIT])
+        p = np.hstack([np.array(tracks[k].points[a:a + FIT]) for k, a in members])
+        mid = float(np.mean(t))
+        fits.update({ka: (mid, float(np.linalg.norm(v))) for ka, v in zip(members, np.polyfit(t, p, 1)[0].reshape(-1, 3))})
+    return [(k, *fits[k, a]) for k, tr in enumerate(tracks) for a in range(len(tr.times) - FIT + 1)]
 
 
 def read_tips(group):
