@@ -114,11 +114,13 @@ def scan_dump(rundir, info):
     velocities, the coordinates across held faces (all three with a round rigid body)."""
     n = info["n_particles"]
     coords = "xyz" if _round_bodies(info) else sorted({"xyz"[load["wall"]["axis"]] for load in info["loads"] if load.get("wall")})
+    wanted = ("vx", "vy", "vz", *coords)
     fastest, crossed, first, frame = 0.0, 0, None, None
     for frame in frames(rundir / "dump.lammpstrj"):
         if first is None:
             first = frame
-        cols = frame.columns(("vx", "vy", "vz", *coords))
+        # in one parse: every column of the last frame, and the positions of the first
+        cols = frame.columns(None if frame.last else (*wanted, "x", "y", "z") if frame is first else wanted)
         v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
         fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
         crossed = max(crossed, _crossings(frame, frame.step * info["dt_s"], info))

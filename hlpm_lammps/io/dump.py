@@ -40,12 +40,12 @@ def write_series(path, names, rows):
 
 
 class Frame:
-    """One frame of a text ``dump custom`` file: its step, box (3, 2) and column names, its
-    columns parsed when asked for (only those asked for: parsing the text is what reading a dump
-    costs)."""
+    """One frame of a text ``dump custom`` file: its step, box (3, 2) and column names, whether it
+    is the file's last, its columns parsed when asked for (only those asked for: parsing the text
+    is what reading a dump costs; a call that asks for columns not yet parsed reads the rows again)."""
 
-    def __init__(self, step, box, names, n, text):
-        self.step, self.box, self.names, self.n = step, box, names, n
+    def __init__(self, step, box, names, n, text, last):
+        self.step, self.box, self.names, self.n, self.last = step, box, names, n, last
         self._text, self._parsed = text, {}
 
     def columns(self, names=None):
@@ -82,7 +82,7 @@ def frames(path):
             step, n = int(head[1]), int(head[3])
             box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
             nxt = mm.find(b"ITEM: TIMESTEP", at)
-            yield Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)])
+            yield Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)], nxt < 0)
             at = nxt
 
 
