@@ -19,10 +19,11 @@ SUPPORT_BODY = -2
 
 def _put(group, name, data, units, **attrs):
     group[name] = data
-    group[name].attrs["units"] = units
+    ds = group[name]
+    ds.attrs["units"] = units
     for key, value in attrs.items():
-        group[name].attrs[key] = value
-    return group[name]
+        ds.attrs[key] = value
+    return ds
 
 
 def body_index(ids, info):
