@@ -351,3 +351,19 @@ def test_load_filter_is_cfc_600():
         assert lo <= gain <= hi, (f, gain)
         if f == 100.0:
             assert np.max(np.abs(y[window] - x[window])) < 2e-3  # zero phase: in step with the input
+
+
+def test_load_filter_is_scipy_signal_bit_for_bit():
+    """impact.py's hand-written Butterworth design and forward-backward pass give what
+    scipy.signal.butter and filtfilt give, to the last bit."""
+    from scipy.signal import butter, filtfilt
+
+    from hlpm_lammps.analysis.impact import _butter2, _filtfilt
+
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        corner, fs = 2.0775 * rng.uniform(60, 1000), rng.uniform(1e4, 1e7)
+        b, a = butter(2, corner, fs=fs)
+        assert all(np.array_equal(u, v) for u, v in zip((b, a), _butter2(corner, fs)))
+        x = rng.normal(size=rng.integers(16, 3000)) * 10 ** rng.uniform(-3, 5)
+        assert np.array_equal(filtfilt(b, a, x), _filtfilt(b, a, x))

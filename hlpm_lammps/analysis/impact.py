@@ -55,14 +55,51 @@ LOAD_CFC = 600  # SAE J211-1 channel frequency class of the filtered load
 def filtered_load(t, rf, cfc=LOAD_CFC):
     """RF through the CFC filter (four-pole phaseless Butterworth, -3 dB at 5/3 x cfc Hz); RF
     unchanged when the series is sampled too coarsely for it (corner at or above Nyquist)."""
-    from scipy.signal import butter, filtfilt
-
     fs = 1.0 / float(np.median(np.diff(t)))
     corner = 2.0775 * cfc
     if len(rf) < 16 or corner >= 0.5 * fs:
         return rf.copy()
-    b, a = butter(2, corner, fs=fs)
-    return filtfilt(b, a, rf)
+    return _filtfilt(*_butter2(corner, fs), rf)
+
+
+# _butter2, _filtfilt and _lfilter2 are scipy.signal's butter(2, corner, fs=fs), filtfilt(b, a, x)
+# and lfilter(b, a, x, zi=z)[0] for this filter, operation for operation: importing scipy.signal
+# takes 0.4 s (it loads scipy.stats), more than the rest of an impact run's analysis
+# (tests/test_impact.py holds them to scipy.signal's results, bit for bit).
+
+
+def _butter2(corner, fs):
+    """(b, a) of the second-order Butterworth low pass at corner Hz, sampled at fs Hz: the analog
+    prototype's poles scaled to the pre-warped corner, then the bilinear transform (zeros at
+    Nyquist)."""
+    unit = 2.0  # the design's sampling frequency
+    wo = float(2 * unit * np.tan(np.pi * (np.asarray(corner, dtype=np.float64) / (fs / 2)) / unit))
+    p = wo * -np.exp(1j * np.pi * np.arange(-1.0, 2.0, 2.0) / 4)
+    k = 1.0 * wo**2 * np.real(1.0 / np.prod(2 * unit - p))
+    return k * np.poly(-np.ones(2)), np.poly((2 * unit + p) / (2 * unit - p))
+
+
+def _filtfilt(b, a, x):
+    """x filtered forward and backward, extended at each end by an odd reflection of 3 len(a)
+    samples; each pass starts from the filter's steady state for a step of its first sample."""
+    edge = 3 * len(a)
+    ext = np.concatenate((2 * x[0:1] - x[edge:0:-1], x, 2 * x[-1:] - x[-2:-(edge + 2):-1]))
+    companion = np.array([-a[1:] / (1.0 * a[0:1]), [1.0, 0.0]])
+    zi = np.linalg.solve(np.eye(2) - companion.T, b[1:] - a[1:] * b[0])
+    y = _lfilter2(b, a, ext, zi * ext[0:1])
+    return _lfilter2(b, a, y[::-1], zi * y[-1:])[::-1][edge:-edge]
+
+
+def _lfilter2(b, a, x, z):
+    """x through the filter (b, a), a[0] = 1, from state z: the direct form II transposed
+    recursion."""
+    (b0, b1, b2), (a1, a2), (z0, z1) = b.tolist(), a[1:].tolist(), z.tolist()
+    y = []
+    for xn in x.tolist():  # a recursion: each output feeds the next state
+        yn = z0 + b0 * xn
+        z0, z1 = z1 + xn * b1 - yn * a1, xn * b2 - yn * a2
+        y.append(yn)
+    return np.array(y)
 
 
 def load_filter_note(cfc=LOAD_CFC):
