@@ -66,8 +66,9 @@ def _crossings(frame, t, info):
             name = "xyz"[wall["axis"]]
             beyond = np.flatnonzero(wall["side"] * (frame.columns((name,))[name][:n] - face) > WALL_SLACK * r0)
             count += _behind_the_held(frame, n, beyond, wall, r0)
-    for body in _round_bodies(info):
-        x = _positions(frame)
+    bodies = _round_bodies(info)
+    x = _positions(frame) if bodies else None
+    for body in bodies:
         centre = x[body["id"] - 1]
         inner = body["contact_cut_m"] - (SURFACE_OFFSET + WALL_SLACK) * r0  # the body's radius less the slack
         d = np.linalg.norm(x[:n] - centre, axis=1)
