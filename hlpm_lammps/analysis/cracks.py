@@ -86,9 +86,9 @@ def _graph(points, r0):
 
 
 def _crack(graph, nodes, first, points, r0):
-    """One crack, the broken bonds ``nodes`` (sorted; first: the place in nodes of the crack's
-    first break): (each node's predecessor on its shortest path from the first break, -1 there;
-    its tip nodes; its longest path m)."""
+    """One crack: the broken bonds ``nodes`` (sorted), its first break nodes[first].  Returns
+    (each node's predecessor on its shortest path from the first break, -1 there; the crack's tip
+    nodes; its longest path m)."""
     from scipy.sparse.csgraph import dijkstra
     from scipy.spatial import cKDTree
 
@@ -205,8 +205,8 @@ def _tip_speeds(tracks):
             shared.setdefault(tr.times[a], []).append((k, a))
     fits = {}
     for members in shared.values():
-        k, a = members[0]
-        t = np.array(tracks[k].times[a:a + FIT])
+        k0, a0 = members[0]
+        t = np.array(tracks[k0].times[a0:a0 + FIT])
         p = np.hstack([np.array(tracks[k].points[a:a + FIT]) for k, a in members])
         mid = float(np.mean(t))
         fits.update({ka: (mid, float(np.linalg.norm(v))) for ka, v in zip(members, np.polyfit(t, p, 1)[0].reshape(-1, 3))})
