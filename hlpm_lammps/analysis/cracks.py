@@ -234,6 +234,8 @@ def tip_plot(path, tips, c_r, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .pictures import save
+
     fig, (a, b) = plt.subplots(2, 1, figsize=(7, 6), dpi=120, sharex=True)
     for k, tr in enumerate(tips.tracks):
         if len(tr.times) < 2:
@@ -253,6 +255,4 @@ def tip_plot(path, tips, c_r, title):
     if tips.tracks:
         a.legend(fontsize=7, ncol=2)
     b.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save(fig, path)

@@ -69,7 +69,7 @@ def _longest_run(coords, width):
 
 
 def field_axes(x, y, r0):
-    """(pyplot, figure, axes, marker size) of a particle-field picture sized to the body."""
+    """(figure, axes, marker size) of a particle-field picture sized to the body."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -79,19 +79,19 @@ def field_axes(x, y, r0):
     h = np.ptp(y) or r0
     fig, ax = plt.subplots(figsize=(8, max(2.0, min(12.0, 8 * h / w))), dpi=120)
     size = max(0.5, min(20.0, 0.35 * (ax.get_window_extent().width / (w / r0)) ** 2))
-    return plt, fig, ax, size
+    return fig, ax, size
 
 
-def save_field(plt, fig, ax, scatter, title, label, path):
+def save_field(fig, ax, scatter, title, label, path):
     """Axes labels, title and colour bar of a field picture; written to path."""
+    from .pictures import save
+
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(title)
     fig.colorbar(scatter, ax=ax, label=label, shrink=0.8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save(fig, path)
 
 
 def fracture_image(path, frame, title, r0, lines=()):
@@ -99,11 +99,11 @@ def fracture_image(path, frame, title, r0, lines=()):
     lines: (axis 0 or 1, coordinate m, label) drawn across it (a spall plane)."""
     _, _, cols = frame
     x, y, fd = cols["x"], cols["y"], cols["v_fd"]
-    plt, fig, ax, size = field_axes(x, y, r0)
+    fig, ax, size = field_axes(x, y, r0)
     order = np.argsort(fd)
     sc = ax.scatter(x[order], y[order], c=fd[order], s=size, cmap="inferno_r", vmin=0, vmax=1, linewidths=0)
     for axis, c, label in lines:
         (ax.axvline if axis == 0 else ax.axhline)(c, color="C0", ls="--", lw=1, label=label)
     if lines:
         ax.legend(fontsize=8, loc="upper right")
-    save_field(plt, fig, ax, sc, title, "fracture density", path)
+    save_field(fig, ax, sc, title, "fracture density", path)

@@ -162,6 +162,8 @@ def impact_plots(rundir, series, info, case_name, m):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .pictures import save
+
     if m["contact_time_s"] is None:
         return
     t = series["v_t"]
@@ -190,6 +192,4 @@ def impact_plots(rundir, series, info, case_name, m):
         ax.set_ylabel("reaction force RF (N)")
         ax.set_title(case_name)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(rundir / name)
-        plt.close(fig)
+        save(fig, rundir / name)

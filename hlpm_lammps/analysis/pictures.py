@@ -3,6 +3,7 @@ field (and a spall run's spall plane), the energy terms against time, a fracture
 history, an impact run's load curves.
 
 Drawn from the run directory's files into a folder of the report's, so the run stays as it was.
+:func:`save` ends every figure of the analysis and the report.
 """
 
 import numpy as np
@@ -18,6 +19,18 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save(fig, path):
+    """Lay the figure out (tight_layout), write it to path and close it.  tight_layout leaves the
+    figure a placeholder layout engine, for which savefig would draw the figure once more before
+    printing it, to no effect on the picture: it is dropped first."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.set_layout_engine(None)
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def energy_plot(path, rundir, title):
@@ -37,9 +50,7 @@ def energy_plot(path, rundir, title):
     ax.set_ylabel("energy (J)")
     ax.set_title(title)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _spall_line(rundir, info, case, depth):

@@ -150,14 +150,14 @@ def composite(paths, out, titles):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .pictures import save
+
     fig, axes = plt.subplots(1, len(paths), figsize=(5 * len(paths), 5), dpi=120)
     for ax, p, t in zip(np.atleast_1d(axes), paths, titles):
         ax.imshow(plt.imread(p))
         ax.set_title(t)
         ax.axis("off")
-    fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)
+    save(fig, out)
 
 
 def report(dirs, out_dir=None):

@@ -76,13 +76,13 @@ def temperature_image(path, frame, title, r0, burned=None):
 
     _, _, cols = frame
     x, y, T = cols["x"], cols["y"], cols["d_T"]
-    plt, fig, ax, size = field_axes(x, y, r0)
+    fig, ax, size = field_axes(x, y, r0)
     live = np.ones(len(x), bool) if burned is None else ~burned
     sc = ax.scatter(x[live], y[live], c=T[live], s=size, cmap="inferno", linewidths=0)
     if burned is not None and burned.any():
         ax.scatter(x[burned], y[burned], s=size, marker="x", color="0.6", linewidths=0.6, label="burned")
         ax.legend(fontsize=8, loc="upper right")
-    save_field(plt, fig, ax, sc, title, "temperature (K)", path)
+    save_field(fig, ax, sc, title, "temperature (K)", path)
 
 
 def particle_stress(rundir, info, frame):
@@ -142,6 +142,8 @@ def radial_plot(path, profile, a, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .pictures import save
+
     r, T, srr, stt = profile
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), dpi=120, sharex=True)
     ax1.plot(r * 1e3, T, "C3")
@@ -154,9 +156,7 @@ def radial_plot(path, profile, a, title):
     for ax in (ax1, ax2):
         ax.axvline(a * 1e3, color="0.5", ls="--", lw=1)
     ax1.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save(fig, path)
 
 
 def thermal_images(rundir, out, info, frame):
