@@ -203,11 +203,12 @@ def _tip_speeds(tracks):
     for k, tr in enumerate(tracks):
         for a in range(len(tr.times) - FIT + 1):
             shared.setdefault(tr.times[a], []).append((k, a))
+    points = [np.array(tr.points) for tr in tracks]
     fits = {}
     for members in shared.values():
         k0, a0 = members[0]
         t = np.array(tracks[k0].times[a0:a0 + FIT])
-        p = np.hstack([np.array(tracks[k].points[a:a + FIT]) for k, a in members])
+        p = np.hstack([points[k][a:a + FIT] for k, a in members])
         mid = float(np.mean(t))
         fits.update({ka: (mid, float(np.linalg.norm(v))) for ka, v in zip(members, np.polyfit(t, p, 1)[0].reshape(-1, 3))})
     return [(k, *fits[k, a]) for k, tr in enumerate(tracks) for a in range(len(tr.times) - FIT + 1)]
