@@ -144,3 +144,34 @@ def test_quick_start_default_is_healthy(tmp_path):
     summary = json.loads(p.stdout)
     assert summary["health"]["ok"], summary["health"]
     assert summary["bonds_broken"] > 0  # a fracture run, not an elastic one
+
+
+MASS = 2.0e-6  # kg, the specimen particle's
+
+
+def _series(t, **cols):
+    return {"v_t": np.asarray(t, float), **{k: np.asarray(v, float) for k, v in cols.items()}}
+
+
+@pytest.mark.parametrize("speed,ok", [(900.0, True), (1100.0, False)])
+def test_fastest_particle_from_the_series(tmp_path, speed, ok):
+    """With the series' c_kemax (the largest kinetic energy of a specimen particle at each row),
+    the fastest speed is sqrt(2 KE / m) at any row, between dump frames too (the frames say 0)."""
+    info = {**_info(), "mass_kg": MASS}
+    series = _series([0.0, DT, 2 * DT], c_kemax=[0.0, 0.5 * MASS * speed**2, 0.0])
+    block = health(_rundir(tmp_path, [(0, X, V), (20, X, V)]), info, {}, OK_ENERGY, series=series)
+    assert block["checks"]["fastest_particle"]["value"] == pytest.approx(speed)
+    assert block["checks"]["fastest_particle"]["ok"] is ok
+
+
+def test_series_extent_clears_a_face_or_sends_the_check_to_the_frames(tmp_path):
+    """A face the series' extent (c_xhi) never passes by more than the slack is clear without a
+    look at the frames; one it passes is checked in the frames, as without the series."""
+    x = X.copy()
+    x[2] = [2.0 * R0, 1.4 * R0, 0.0]  # behind particle 4, 1 r0 beyond the face: crossed in this frame
+    info = {**_info([WALL]), "mass_kg": MASS}
+    rundir = _rundir(tmp_path, [(0, X, V), (10, x, V)])
+    clear = _series([0.0, 10 * DT], c_kemax=[0.0, 0.0], c_xhi=[R0, 1.4 * R0])  # 0.4 r0 past: inside the slack
+    assert health(rundir, info, {}, OK_ENERGY, series=clear)["checks"]["walls_crossed"]["value"] == 0
+    past = _series([0.0, 10 * DT], c_kemax=[0.0, 0.0], c_xhi=[R0, 2.0 * R0])
+    assert health(rundir, info, {}, OK_ENERGY, series=past)["checks"]["walls_crossed"]["value"] == 1

@@ -5,13 +5,17 @@ them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
 
 - ``energy_balance``: |energy.relative_drift| <= ENERGY_TOL (the balance of KE + PE + released
   energy against the work of the loads, relative to the run's largest KE + PE);
-- ``fastest_particle``: no specimen particle, in any dump frame, faster than the lattice's
-  long-wave speed plus the largest prescribed speed (impactor launch, load velocities): a
-  particle outrunning sound is an integration blow-up, whatever fragments do;
+- ``fastest_particle``: no specimen particle, at any series row (series column ``c_kemax``, the
+  largest kinetic energy of one: speed sqrt(2 KE / m); in any dump frame for a run without it),
+  faster than the lattice's long-wave speed plus the largest prescribed speed (impactor launch,
+  load velocities): a particle outrunning sound is an integration blow-up, whatever fragments do;
 - ``walls_crossed``: no specimen particle, in any dump frame, more than r0/2 beyond a face held by
   a fixed or velocity load (its normal component constrained; a velocity load's face moves with
   it) behind its held particles (within r0/2 of one across the face), nor deeper than r0/2 inside
-  a round rigid body (impactor nose, support) past its contact zone;
+  a round rigid body (impactor nose, support) past its contact zone.  The series' extents of the
+  specimen along each held face's axis (``c_<ax>lo``, ``c_<ax>hi``) clear a face at once when no row has a
+  particle past it: only a run with a particle past a face, or with a round body, has its frames
+  read for this check;
 - ``relaxation`` (thermal runs, in place of ``energy_balance``): the lattice has relaxed at the
   end of each thermal step whose relaxation broke nothing (analysis/thermal.py);
 - ``interpenetration`` (post-fracture contact on): no two specimen particles closer than
@@ -52,16 +56,16 @@ def _positions(frame):
     return np.column_stack([cols["x"], cols["y"], cols["z"]])
 
 
-def _crossings(frame, t, info):
+def _crossings(frame, t, info, walls=True):
     """Specimen particles (the dump frame's, at time t) past a held face (which moves with a
-    velocity load) or inside a round rigid body (rigid positions from the same frame, ids after
-    the specimen's)."""
+    velocity load; walls False: the series has cleared them) or inside a round rigid body (rigid
+    positions from the same frame, ids after the specimen's)."""
     r0 = info["r0_m"]
     n = info["n_particles"]
     count = 0
     for load in info["loads"]:
         wall = load.get("wall")
-        if wall:
+        if wall and walls:
             face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
             name = "xyz"[wall["axis"]]
             beyond = np.flatnonzero(wall["side"] * (frame.columns((name,))[name][:n] - face) > WALL_SLACK * r0)
@@ -104,27 +108,54 @@ class DumpScan:
     """What one pass over dump.lammpstrj gives the health checks (and the analysis its first and
     last frames)."""
 
-    fastest: float  # m/s, the fastest specimen particle in any frame
+    fastest: float  # m/s, the fastest specimen particle at any series row (any frame, without c_kemax)
     crossed: int  # the most specimen particles past a wall in one frame
     first: Frame | None  # the first frame (io.dump.Frame: columns parsed on request)
     last: tuple | None  # (step, box, columns) of the last frame, as io.dump.iter_dump yields it
 
 
-def scan_dump(rundir, info):
-    """One pass over the run's dump frames, parsing of each the columns the checks read: the
-    velocities, the coordinates across held faces (all three with a round rigid body)."""
+def _walls_clear(info, series):
+    """Whether the series shows no specimen particle past any held face at any row (False when
+    it has no extent columns: a run written before them)."""
+    walls = [load for load in info["loads"] if load.get("wall")]
+    if not walls or series is None:
+        return not walls
+    r0, t = info["r0_m"], series["v_t"]
+    for load in walls:
+        wall = load["wall"]
+        ax = "xyz"[wall["axis"]]
+        name = f"c_{ax}{'hi' if wall['side'] > 0 else 'lo'}"
+        if name not in series:
+            return False
+        face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
+        if np.any(wall["side"] * (series[name] - face) > WALL_SLACK * r0):
+            return False
+    return True
+
+
+def scan_dump(rundir, info, series=None):
+    """One pass over the run's dump frames, parsing of each the columns the checks still need
+    from it: the velocities when the series has no c_kemax, the coordinates across held faces
+    (all three with a round rigid body) unless the series' extents clear every face."""
     n = info["n_particles"]
-    coords = "xyz" if _round_bodies(info) else sorted({"xyz"[load["wall"]["axis"]] for load in info["loads"] if load.get("wall")})
-    wanted = ("vx", "vy", "vz", *coords)
+    from_series = series is not None and "c_kemax" in series
+    walls = not _walls_clear(info, series)
+    coords = "xyz" if _round_bodies(info) else (sorted({"xyz"[load["wall"]["axis"]] for load in info["loads"]
+                                                          if load.get("wall")}) if walls else [])
+    wanted = (*(() if from_series else ("vx", "vy", "vz")), *coords)
     fastest, crossed, first, frame = 0.0, 0, None, None
     for frame in frames(rundir / "dump.lammpstrj"):
         if first is None:
             first = frame
         # in one parse: every column of the last frame, and the positions of the first
         cols = frame.columns(None if frame.last else (*wanted, "x", "y", "z") if frame is first else wanted)
-        v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
-        fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
-        crossed = max(crossed, _crossings(frame, frame.step * info["dt_s"], info))
+        if not from_series:
+            v = np.column_stack([cols["vx"], cols["vy"], cols["vz"]])[:n]
+            fastest = max(fastest, float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if n else 0.0)
+        if coords:
+            crossed = max(crossed, _crossings(frame, frame.step * info["dt_s"], info, walls))
+    if from_series and len(series["c_kemax"]):
+        fastest = float(np.sqrt(2.0 * np.max(series["c_kemax"]) / info["mass_kg"]))
     last = None if frame is None else (frame.step, frame.box, frame.columns())
     return DumpScan(fastest, crossed, first, last)
 
@@ -133,7 +164,7 @@ def health(rundir, info, case, energy, scan=None, series=None):
     """The health block of summary.json for a finished run directory (scan: its scan_dump, when
     the caller has one; series: its series.dat, needed for a thermal run's relaxation check)."""
     n, r0 = info["n_particles"], info["r0_m"]
-    scan = scan or scan_dump(rundir, info)
+    scan = scan or scan_dump(rundir, info, series)
     fastest, crossed = scan.fastest, scan.crossed
     drift = energy["relative_drift"]
     bound = _speed_bound(info)
@@ -141,7 +172,7 @@ def health(rundir, info, case, energy, scan=None, series=None):
         "energy_balance": _check(drift, ENERGY_TOL, abs(drift) <= ENERGY_TOL, "1",
                                  "abs(relative drift) of KE + PE + released - work of loads"),
         "fastest_particle": _check(fastest, bound, fastest <= bound, "m/s",
-                                   "fastest specimen particle in any frame; bound: wave speed + largest prescribed speed"),
+                                   "fastest specimen particle at any series row; bound: wave speed + largest prescribed speed"),
         "walls_crossed": _check(crossed, 0, crossed == 0, "particles",
                                 f"most specimen particles in one frame beyond a held face or inside a rigid body by > {WALL_SLACK} r0"),
     }

@@ -128,7 +128,7 @@ def analyse(rundir, engine=None, wall_s=None):
     series = read_series(rundir / "series.dat")
     balance = energy_balance(rundir, series, info)
     log = broken_bond_log(rundir)
-    scan = scan_dump(rundir, info)  # the health checks' pass over the dump, which ends on its last frame
+    scan = scan_dump(rundir, info, series)  # the health checks' pass over the dump, which ends on its last frame
     frame = scan.last
     metrics, tips = _metrics(rundir, case, info, series, log, scan)
     # the last step reached: the last dump frame's (both engines dump the run's last step, after

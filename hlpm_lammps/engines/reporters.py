@@ -3,7 +3,7 @@ io/columns.py), dump.lammpstrj frames and broken_bonds.dat, in the formats LAMMP
 
 import numpy as np
 
-from ..io.columns import RELEASED, series_columns
+from ..io.columns import RELEASED, series_columns, wall_axes
 from ..io.dump import write_dump_frame, write_series
 
 EXTRA_RELEASED = "released"
@@ -21,6 +21,7 @@ class SeriesReporter:
         axes = "xyz"[: 3 if model.dimension == 3 else 2]
         self._probes = [(f"v_pr{p}", pr.index, pr.position) for p, pr in enumerate(model.probes)]
         self._axes = axes
+        self._wall_axes = wall_axes(model)
 
     def record(self, state):
         """Append the row of ``state`` (an object with step, x, v, f, pe, load_sums, n_broken
@@ -39,6 +40,11 @@ class SeriesReporter:
             vals.update({"v_theat": float(m.thermal.time(state.step)), "c_Tmax": float(np.max(th.T * ~burned)),
                          "c_nburn": int(burned.sum()),
                          "c_fres": float(np.sqrt(np.max(np.sum(f[:n] * f[:n], axis=1))))})
+        n = m.n_particles
+        vals["c_kemax"] = float(np.max(0.5 * self.mass[:n] * np.einsum("ij,ij->i", v[:n], v[:n]))) if n else 0.0
+        for a in self._wall_axes:
+            ax = "xyz"[a]
+            vals[f"c_{ax}lo"], vals[f"c_{ax}hi"] = float(x[:n, a].min()), float(x[:n, a].max())
         for name, j, x0 in self._probes:
             for a, ax in enumerate(self._axes):
                 vals[f"{name}u{ax}"] = x[j, a] - x0[a]

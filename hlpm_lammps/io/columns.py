@@ -128,6 +128,27 @@ def thermal_commands(model):
             "compute         fres all reduce max v_fnorm"]
 
 
+def wall_axes(model):
+    """The axes of the faces its loads hold (loads.Load.wall), in order."""
+    return sorted({w[0] for w in (load.wall(model.positions) for load in model.loads) if w is not None})
+
+
+def health_columns(model):
+    """What the health checks read at every series row instead of parsing every dump frame: the
+    largest kinetic energy of a specimen particle (its fastest speed, sqrt(2 KE / m)) and, per
+    axis of a held face, the specimen's extent along it (docs/outputs.md#health)."""
+    spec = "group           hlpm_spec type 1"
+    cols = [Column("c_kemax", "energy", "largest kinetic energy of a specimen particle",
+                   f"{spec}\ncompute         keatom hlpm_spec ke/atom\ncompute         kemax hlpm_spec reduce max c_keatom")]
+    for a in wall_axes(model):
+        ax = "xyz"[a]
+        cols += [Column(f"c_{ax}lo", "length", f"smallest {ax} of a specimen particle",
+                        f"compute         {ax}lo hlpm_spec reduce min {ax}"),
+                 Column(f"c_{ax}hi", "length", f"largest {ax} of a specimen particle",
+                        f"compute         {ax}hi hlpm_spec reduce max {ax}")]
+    return cols
+
+
 def series_columns(model):
     """Every column of series.dat after TimeStep, in order; v_ncomp counts the bonds broken in
     compression (fix hlpm/break's compress, vector [6])."""
@@ -135,7 +156,7 @@ def series_columns(model):
              Column("c_epot", "energy", "potential energy"), broken_column(model)]
             + load_columns(model) + probe_columns(model) + impactor_columns(model)
             + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
-            + ([RELEASED] if counts_released(model) else []) + thermal_columns(model))
+            + ([RELEASED] if counts_released(model) else []) + thermal_columns(model) + health_columns(model))
 
 
 RELEASED = Column("v_released", "energy", "energy the removals took from KE + PE so far (exact, both engines)")

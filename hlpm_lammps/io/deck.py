@@ -16,7 +16,8 @@ from ..native import PLUGIN_FILE, SOURCE
 
 BREAK_LOG = "broken_bonds.dat"  # every break's step and ids, both engines
 from ..units import deck_number
-from .columns import broken_column, impactor_columns, load_columns, probe_columns, series_names, thermal_columns
+from .columns import broken_column, health_columns, impactor_columns, load_columns, probe_columns, series_names
+from .columns import thermal_columns
 from .columns import thermal_commands
 from . import thermal_deck
 
@@ -263,7 +264,7 @@ def render(model):
         enforce2d="fix             plane all enforce2d" if model.dimension == 2 else "",
         break_commands="\n".join(_break_commands(model)),
         probe_variables="\n".join([c.command for c in probe_columns(model) + load_columns(model) + thermal_columns(model)
-                                    if c.command] + thermal_commands(model)),
+                                    + health_columns(model) if c.command] + thermal_commands(model)),
         impactor_commands=_impactor_commands(model),
         neigh_style=_neigh_style(model),
         series_every=model.series_every,
