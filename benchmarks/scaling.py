@@ -249,7 +249,7 @@ def main():
     rows = sizes_2d(work, [int(n) for n in sizes])
     llc = last_level_cache_bytes()
     big = [r for r in rows if r["particles"] >= 0.9e5]
-    beyond = [r for r in rows if r["memory_MB"] * 2**20 > llc] or rows[-1:]
+    beyond = [r for r in rows if r["particles"] >= 0.9e6]
     cube = cube_mpi(work, 100, 100 if args.quick else 300)
     ratios = analysis_ratios(work, ANALYSIS_CASES)
     ab = angles_ratio(work, int(1e5), 1000 if args.quick else 4000)
@@ -261,7 +261,7 @@ def main():
     out = {"sizes_2d": rows, "cube_3d": cube, "analysis": ratios, "fracture_1e6": frac,
            "compression_check_loops_s": check_loops, "last_level_cache_MB": llc / 2**20,
            "cost_flatness": cost(big), "copy_bandwidth_ratio_same_sizes": bandwidth(big),
-           "cost_flatness_beyond_cache": cost(beyond), "sizes_beyond_cache": [r["particles"] for r in beyond],
+           "cost_flatness_from_1e6": cost(beyond),
            "cost_1e4_over_1e6": rows[0]["s_per_atom_step"] / next(r for r in rows if r["particles"] >= 0.9e6)["s_per_atom_step"],
            "analysis_over_run_max": max(r["ratio"] for r in ratios.values()),
            "alpha_beta_over_alpha": ab["cosine"], "alpha_beta_harmonic_over_alpha": ab["harmonic"], "mpi2_speedup_3d": cube["speedup"], "driver_checks_fraction": checks,

@@ -7,5 +7,16 @@ All quantities are SI (m, kg, s, N, Pa, J).
 
 __version__ = "0.1.0"
 
-from .case import Case, CaseError, load_case  # noqa: E402,F401
-from .model import Model, build_model  # noqa: E402,F401
+from .errors import CaseError  # noqa: E402,F401
+
+_LAZY = {"Case": "case", "load_case": "case", "Model": "model", "build_model": "model"}
+
+
+def __getattr__(name):
+    """Case, load_case, Model and build_model, imported when first asked for: `hlpm analyse`
+    and the other readers of a run directory need neither pydantic nor the model (0.45 s)."""
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

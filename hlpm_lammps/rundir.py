@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import CaseError, dumps_toml
+from .errors import CaseError
 from .io.columns import probe_columns, series_columns, series_length_powers
 from .io.dump import SI_MARKER
 
@@ -49,6 +49,8 @@ def check_outdir(outdir, case, overwrite=False):
     The resolved cases are compared as parsed TOML, not as text: a case.toml another version
     wrote (its own layout) still matches the same case."""
     outdir = usable_outdir(outdir)
+    from .case import dumps_toml  # here: reading a run directory needs no case schema
+
     text = dumps_toml(case.to_dict())
     if outdir.exists() and any(outdir.iterdir()):
         old = outdir / "case.toml"
