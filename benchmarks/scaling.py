@@ -58,7 +58,8 @@ def cube_case(side, n_steps):
         "geometry": {"bodies": [{"name": "block", "size": [L, L, L]}]},
         "loads": [{"name": "push", "kind": "traction", "where": "left", "stress": 20.0e6}],
         "protocol": {"n_steps": n_steps},
-        "outputs": {"dump_every": n_steps, "series_every": 100, "thermo_every": 100000}})
+        # no bonds.dump (8.85e6 lines a frame through rank 0): this times the lattice on 1 and 2 ranks
+        "outputs": {"dump_every": n_steps, "series_every": 100, "thermo_every": 100000, "bond_dump": False}})
 
 
 def lmp(d, ranks=1):
@@ -231,10 +232,11 @@ def fracture_1e6(work, n, steps):
     if rep.returncode != 0:
         raise RuntimeError(rep.stderr[-2000:])
     size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file()) / 1e6
+    files = {f.name: f.stat().st_size / 1e6 for f in out.iterdir() if f.is_file() and f.stat().st_size > 1e6}
     res = {"particles": summary["n_particles"], "steps": summary["n_steps"], "bonds_broken": summary["bonds_broken"],
            "run_wall_s": run_s, "loop_s": summary["wall_s"], "report_wall_s": report_s, "peak_memory_MB": peak,
            "report_peak_memory_MB": report_peak,
-           "output_MB": size, "health_ok": summary["health"]["ok"]}
+           "output_MB": size, "output_files_MB": files, "health_ok": summary["health"]["ok"]}
     log(f"fracture {res['particles']}: run {run_s:.1f} s (loop {summary['wall_s']:.1f} s), report {report_s:.1f} s, "
         f"{res['bonds_broken']} broken, peak {peak:.0f} MB (report {report_peak:.0f} MB), output {size:.0f} MB")
     return res

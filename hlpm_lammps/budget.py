@@ -91,7 +91,7 @@ def estimate(case, particles=None, steps=None, dt=None):
     frames = steps // out.dump_every + 1 + (steps % out.dump_every != 0)  # step 0, every dump_every, the last
     line = DUMP_LINE_BYTES - DUMP_FLOATS * (17 - out.dump_digits)  # fewer digits, shorter numbers
     per_frame = n * line + (n * BONDS_PER_PARTICLE[case.lattice.kind] * BOND_LINE_BYTES
-                                       if case.interaction.breaking else 0)
+                                       if case.interaction.breaking and out.bond_dump else 0)
     series = (steps // out.series_every + 1) * 40 * SERIES_VALUE_BYTES
     return Estimate(n, steps, dt, n * BYTES_PER_PARTICLE, frames * per_frame + series, frames, per_frame)
 

@@ -107,7 +107,7 @@ class TestEngineContract:
         names = {"case.toml", "model.json", "data.lmp", "series.dat", "dump.lammpstrj", "engine.json",
                  "results.h5", "summary.json"}
         if run.engine == "lammps":
-            names |= {"in.lmp", "log.lammps"} | ({"bonds.dump"} if model.breaking else set())
+            names |= {"in.lmp", "log.lammps"} | ({"bonds.dump"} if model.breaking and model.bond_dump else set())
         else:
             names |= {"broken_bonds.dat"}
         missing = {n for n in names if not (run.outdir / n).is_file()}

@@ -162,3 +162,16 @@ def test_dump_digits_nine_halves_the_dump_and_reads_the_same(engine, tmp_path):
             assert np.all(np.abs(b[name] - a[name]) <= 5e-9 * np.abs(a[name]) + 1e-300)
     u = universe(short)
     assert u.trajectory.n_frames == len(list(iter_dump(short / "dump.lammpstrj")))
+
+
+def test_without_the_bond_dump(tmp_path):
+    """outputs.bond_dump = false: no bonds.dump, and the same broken bonds and summary figures
+    (broken_bonds.dat records every break)."""
+    runs = {}
+    for flag in ("true", "false"):
+        out = tmp_path / flag
+        runs[flag], _ = run_case(case(*_small_beam_sets(), f"outputs.bond_dump={flag}"), engine="lammps", outdir=out,
+                                 progress=False)
+        assert (out / "bonds.dump").exists() is (flag == "true")
+    assert runs["false"]["bonds_broken"] == runs["true"]["bonds_broken"] > 0
+    assert runs["false"]["metrics"] == runs["true"]["metrics"] and runs["false"]["health"] == runs["true"]["health"]

@@ -30,6 +30,9 @@ def quartic_restrictions(case):
              "interaction.break_every must be 1")
     if inter.eps_compression is not None:
         fail("interaction.law = 'quartic': no compression threshold (not implemented with quartic bonds)")
+    if not case.outputs.bond_dump:
+        fail("interaction.law = 'quartic': outputs.bond_dump must stay true (bond_style quartic logs no breaks: "
+             "bonds.dump is their record)")
     if case.lattice.r0 < 1e-5:
         fail(f"lattice.r0 = {case.lattice.r0:g} m: quartic decks in micrometres need r0 >= 1e-5 m "
              "to keep bond_style quartic's LJ core (sigma = 1 length unit) inert")

@@ -76,6 +76,8 @@ class OutputsSpec(Spec):
                     note="(steps)")
     dump_digits: Int(17, "significant digits of the dump's floats: 17 round-trips every double (hlpm verify needs it); "
                          "9 (a float's precision) halves the dump", ge=6, le=17)
+    bond_dump: Flag(True, "LAMMPS, breaking on: write bonds.dump, the intact bonds at every dump frame (broken_bonds.dat "
+                          "records every break anyway; 9 lines per particle per frame in 3D)")
     series_every: Int(1, "steps between rows of series.dat", ge=1, note="(steps)")
     thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, note="(steps)")
     probes: Items(ProbeSpec, "probes, [[outputs.probes]]")

@@ -169,7 +169,7 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             bar.close()
             lmp.commands_string(after)  # the deck's lines after its run: the last step's frames
             x, v, bonds, angles = _final_state(lmp, model)
-            for cmd in ["undump traj"] + (["undump bonds"] if model.breaking else []) + ["unfix series", "log none"]:
+            for cmd in ["undump traj"] + (["undump bonds"] if model.breaking and model.bond_dump else []) + ["unfix series", "log none"]:
                 lmp.command(cmd)
     finally:
         lmp.close()

@@ -274,7 +274,7 @@ def render(model):
         bond_dump=(
             "compute         bl all property/local batom1 batom2\n"
             f"dump            bonds all local {model.dump_every} bonds.dump c_bl[1] c_bl[2]"
-            if model.breaking
+            if model.breaking and model.bond_dump
             else ""
         ),
         thermo_every=model.thermo_every,
@@ -299,7 +299,7 @@ def final_frame(model):
     lines = ["# the last step, off the dump interval: its frames appended",
              f"write_dump      all custom dump.lammpstrj id type x y z vx vy vz v_fd{dump_extra(model)} "
              f"modify sort id format float %.{model.dump_digits}g append yes"]
-    if model.breaking:
+    if model.breaking and model.bond_dump:
         lines.append("write_dump      all local bonds.dump c_bl[1] c_bl[2] modify append yes")
     return lines
 
