@@ -90,8 +90,10 @@ def _special_line(model):
     LAMMPS keeps every particle's 1-3 and 1-4 neighbours in its special list (212 a particle on
     the cubic plate, against 18 bonded ones); fix hlpm/break requires the 1-2 lists alone (it
     edits them in place at each break).  There are no charges, so the coul factors change
-    nothing else."""
-    return [f"special_bonds   lj/coul {model.law.special_lj}"]
+    nothing else.  Before read_data: read_data builds the special lists with the factors set
+    then (with the defaults it built the 1-3 and 1-4 lists too, 91 of the 106 s a 1e6-particle
+    cubic block took to read)."""
+    return [f"special_bonds   lj/coul {model.law.special_lj}  # before read_data, which builds the lists with it"]
 
 
 def _punch_commands(model):
@@ -250,7 +252,8 @@ def render(model):
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
         bond_coeffs="\n".join((model.law.bond_lines(u) if model.thermal is None else thermal_deck.bond_lines(model))
-                               + _angle_lines(model) + _pair_lines(model) + _special_line(model)),
+                               + _angle_lines(model) + _pair_lines(model)),
+        special_bonds="\n".join(_special_line(model)),
         thermal_atoms=thermal_deck.property_line(model),
         thermal_commands=thermal_deck.commands(model),
         dump_extra=dump_extra(model),
