@@ -18,8 +18,7 @@ SUPPORT_BODY = -2
 
 
 def _put(group, name, data, units, **attrs):
-    group[name] = data
-    ds = group[name]
+    ds = group.create_dataset(name, data=data)
     ds.attrs["units"] = units
     for key, value in attrs.items():
         ds.attrs[key] = value
