@@ -116,6 +116,15 @@ double *double_property(Atom *atom, Error *error, const std::string &name, const
   return atom->dvector[index];
 }
 
+// n values of a style's restart record, read from fp on rank 0 and sent to every rank (the
+// read_restart of bond_style hlpm/thermal and angle_style hlpm/cosine)
+template <class T> void read_shared(LAMMPS *lmp, FILE *fp, T *v, int n)
+{
+  if (n <= 0) return;
+  if (lmp->comm->me == 0) utils::sfread(FLERR, v, sizeof(T), n, fp, nullptr, lmp->error);
+  MPI_Bcast(v, n * (int) sizeof(T), MPI_BYTE, 0, lmp->world);
+}
+
 class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
 
 class FixHlpmBreak : public Fix {
@@ -460,43 +469,24 @@ class FixHlpmBreak : public Fix {
   {
     int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
     for (int i = 0; i < nall; i++) burnt[i] = (Tb[i] > 0.0 && T[i] >= Tb[i]) ? 1 : 0;
-    int **bondlist = neighbor->bondlist;
-    int nbondlist = neighbor->nbondlist;
-    int here = 0, any = 0;
-    for (int n = 0; n < nbondlist && !here; n++)
-      if (ours(bondlist[n]) && (burnt[bondlist[n][0]] || burnt[bondlist[n][1]])) here = 1;
-    MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
-    if (!any) return false;
-    prepare();
-    if (!hA_name.empty()) {
-      for (int i = 0; i < nall; i++) best[i] = 0.0;  // 1: an exposed end
-      hA = per_atom(hA_name);  // the ghosts' are current: only this fix changes d_hA, and it forward-comms them
-    }
-    double half_dt = 0.5 * update->dt;
+    bool expose = !hA_name.empty();
     double before = mine[1];
-    tagint *tag = atom->tag;
-    std::vector<tagint> mypairs;
-    for (int n = 0; n < nbondlist;) {
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (!ours(bondlist[n]) || !(burnt[i1] || burnt[i2])) {
-        n++;
-        continue;
-      }
-      account(bondlist[n], distsq(atom->x, i1, i2), half_dt, mine);
-      mypairs.push_back(std::min(tag[i1], tag[i2]));
-      mypairs.push_back(std::max(tag[i1], tag[i2]));
-      if (!hA_name.empty()) {  // the fire reaches the end a burning atom that faced it leaves open
-        if (!burnt[i1] && burnt[i2] && hA[i2] > 0.0) best[i1] = 1.0;
-        if (!burnt[i2] && burnt[i1] && hA[i1] > 0.0) best[i2] = 1.0;
-      }
-      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
-      nbondlist--;
-    }
-    neighbor->nbondlist = nbondlist;
+    bool any = remove_bonds(
+        mine, [&](const int *b) { return burnt[b[0]] || burnt[b[1]]; },
+        [&] {
+          if (!expose) return;
+          for (int i = 0; i < nall; i++) best[i] = 0.0;  // 1: an exposed end
+          hA = per_atom(hA_name);  // the ghosts' are current: only this fix changes d_hA, and it forward-comms them
+        },
+        [&](const int *b) {  // the fire reaches the end a burning atom that faced it leaves open
+          if (!expose) return;
+          int i1 = b[0], i2 = b[1];
+          if (!burnt[i1] && burnt[i2] && hA[i2] > 0.0) best[i1] = 1.0;
+          if (!burnt[i2] && burnt[i1] && hA[i1] > 0.0) best[i2] = 1.0;
+        });
+    if (!any) return false;
     mine[3] += mine[1] - before;
-    mine[0] += forget_everywhere(mypairs, half_dt, mine[2]);
-
-    if (!hA_name.empty()) {
+    if (expose) {
       commflag = 1;
       if (force->newton_bond) comm->reverse_comm(this);  // the exposed ghosts to their owners
       hA = per_atom(hA_name);
@@ -513,34 +503,46 @@ class FixHlpmBreak : public Fix {
   // rank crushed one (then mine holds this rank's share, [4] the bonds crushed)
   bool crush(double *mine)
   {
+    double **x = atom->x;
+    double before = mine[1];
+    if (!remove_bonds(mine, [&](const int *b) { return distsq(x, b[0], b[1]) < compsq; }, [] {}, [](const int *) {}))
+      return false;
+    mine[4] += mine[1] - before;
+    return true;
+  }
+
+  // every bond of ours that gone(list entry) picks, all in this check (burning, compression):
+  // accounted and logged as the stretch check's breaks, every rank told (forget_everywhere).
+  // begin() runs on every rank once any rank has such a bond, each(entry) on each before it goes.
+  // Returns whether any rank removed one (then mine holds this rank's share).
+  template <class Gone, class Begin, class Each> bool remove_bonds(double *mine, Gone gone, Begin begin, Each each)
+  {
     int **bondlist = neighbor->bondlist;
     int nbondlist = neighbor->nbondlist;
-    double **x = atom->x;
     int here = 0, any = 0;
     for (int n = 0; n < nbondlist && !here; n++)
-      if (ours(bondlist[n]) && distsq(x, bondlist[n][0], bondlist[n][1]) < compsq) here = 1;
+      if (ours(bondlist[n]) && gone(bondlist[n])) here = 1;
     MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
     if (!any) return false;
     prepare();
+    begin();
     double half_dt = 0.5 * update->dt;
-    double before = mine[1];
     tagint *tag = atom->tag;
     std::vector<tagint> mypairs;
     for (int n = 0; n < nbondlist;) {
       int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      double rsq = distsq(x, i1, i2);
-      if (!ours(bondlist[n]) || rsq >= compsq) {
+      if (!ours(bondlist[n]) || !gone(bondlist[n])) {
         n++;
         continue;
       }
-      account(bondlist[n], rsq, half_dt, mine);
+      each(bondlist[n]);
+      account(bondlist[n], distsq(atom->x, i1, i2), half_dt, mine);
       mypairs.push_back(std::min(tag[i1], tag[i2]));
       mypairs.push_back(std::max(tag[i1], tag[i2]));
       for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
       nbondlist--;
     }
     neighbor->nbondlist = nbondlist;
-    mine[4] += mine[1] - before;
     mine[0] += forget_everywhere(mypairs, half_dt, mine[2]);
     return true;
   }
@@ -588,24 +590,7 @@ class FixHlpmBreak : public Fix {
     MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
     if (!any) return false;
     prepare();
-    double half_dt = 0.5 * update->dt;
-    int nlocal = atom->nlocal, newton = force->newton_bond;
-    tagint *tag = atom->tag;
-    for (int n = 0; n < nal;) {
-      int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
-      if (!outside(al[n])) {
-        n++;
-        continue;
-      }
-      double w = newton ? 1.0 : ((a1 < nlocal) + (a2 < nlocal) + (a3 < nlocal)) / 3.0;
-      mine[0] += w * (force->angle->single(type, a1, a2, a3) + half_dt * angle_power(type, a1, a2, a3));
-      mine[5] += w;
-      for (int a : {a1, a2, a3})
-        if (a < nlocal) forget_angle(a, tag[a1], tag[a2], tag[a3]);
-      for (int k = 0; k < 4; k++) al[n][k] = al[nal - 1][k];
-      nal--;
-    }
-    neighbor->nanglelist = nal;
+    mine[0] += remove_angles_where(0.5 * update->dt, mine[5], [this](const int *a) { return outside(a); });
     return true;
   }
 
@@ -746,9 +731,16 @@ class FixHlpmBreak : public Fix {
   }
 
   // the angles on a broken bond (gone(a, b): the bond between local or ghost atoms a and b has
-  // broken) out of the angle list and the topology; returns their energy plus half kick
-  // (weighted as the angle style weights them), adds their count to counted
+  // broken) out of the angle list and the topology, as remove_angles_where
   template <class Gone> double remove_angles(double half_dt, double &counted, Gone gone)
+  {
+    return remove_angles_where(half_dt, counted, [&](const int *a) { return gone(a[0], a[1]) || gone(a[1], a[2]); });
+  }
+
+  // the angles whose list entry hit(entry) picks out of the angle list and the topology; returns
+  // their energy plus half kick (weighted as the angle style weights them), adds their count to
+  // counted
+  template <class Hit> double remove_angles_where(double half_dt, double &counted, Hit hit)
   {
     int **al = neighbor->anglelist;
     int nal = neighbor->nanglelist;
@@ -757,7 +749,7 @@ class FixHlpmBreak : public Fix {
     double energy = 0.0;
     for (int n = 0; n < nal;) {
       int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
-      if (!gone(a1, a2) && !gone(a2, a3)) {
+      if (!hit(al[n])) {
         n++;
         continue;
       }
@@ -1194,30 +1186,14 @@ class BondHlpmThermal : public Bond {
   {
     allocate();
     int n = atom->nbondtypes;
-    if (comm->me == 0) {
-      utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
-      utils::sfread(FLERR, &r0[1], sizeof(double), n, fp, nullptr, error);
-      utils::sfread(FLERR, &alpha[1], sizeof(double), n, fp, nullptr, error);
-      utils::sfread(FLERR, &tref[1], sizeof(double), n, fp, nullptr, error);
-    }
-    MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
-    MPI_Bcast(&r0[1], n, MPI_DOUBLE, 0, world);
-    MPI_Bcast(&alpha[1], n, MPI_DOUBLE, 0, world);
-    MPI_Bcast(&tref[1], n, MPI_DOUBLE, 0, world);
+    for (double *v : {k, r0, alpha, tref}) read_shared(lmp, fp, &v[1], n);
     for (int t = 1; t <= n; t++) {
       int npt = 0;
-      if (comm->me == 0) utils::sfread(FLERR, &npt, sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&npt, 1, MPI_INT, 0, world);
+      read_shared(lmp, fp, &npt, 1);
       softT[t].resize(npt);
       softf[t].resize(npt);
-      if (npt && comm->me == 0) {
-        utils::sfread(FLERR, softT[t].data(), sizeof(double), npt, fp, nullptr, error);
-        utils::sfread(FLERR, softf[t].data(), sizeof(double), npt, fp, nullptr, error);
-      }
-      if (npt) {
-        MPI_Bcast(softT[t].data(), npt, MPI_DOUBLE, 0, world);
-        MPI_Bcast(softf[t].data(), npt, MPI_DOUBLE, 0, world);
-      }
+      read_shared(lmp, fp, softT[t].data(), npt);
+      read_shared(lmp, fp, softf[t].data(), npt);
       setflag[t] = 1;
     }
   }
@@ -1380,12 +1356,7 @@ class AngleHlpmCosine : public Angle {
   {
     allocate();
     int n = atom->nangletypes;
-    if (comm->me == 0) {
-      utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
-      utils::sfread(FLERR, &theta0[1], sizeof(double), n, fp, nullptr, error);
-    }
-    MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
-    MPI_Bcast(&theta0[1], n, MPI_DOUBLE, 0, world);
+    for (double *v : {k, theta0}) read_shared(lmp, fp, &v[1], n);
     for (int t = 1; t <= n; t++) {
       c0[t] = std::cos(theta0[t]);
       setflag[t] = 1;
