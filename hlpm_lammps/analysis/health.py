@@ -56,6 +56,12 @@ def _positions(frame):
     return np.column_stack([cols["x"], cols["y"], cols["z"]])
 
 
+def _face(load, t):
+    """Where a held face is at time t (s; an array of times too): it moves with a velocity load."""
+    wall = load["wall"]
+    return wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
+
+
 def _crossings(frame, t, info, walls=True):
     """Specimen particles (the dump frame's, at time t) past a held face (which moves with a
     velocity load; walls False: the series has cleared them) or inside a round rigid body (rigid
@@ -66,7 +72,7 @@ def _crossings(frame, t, info, walls=True):
     for load in info["loads"]:
         wall = load.get("wall")
         if wall and walls:
-            face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
+            face = _face(load, t)
             name = "xyz"[wall["axis"]]
             beyond = np.flatnonzero(wall["side"] * (frame.columns((name,))[name][:n] - face) > WALL_SLACK * r0)
             count += _behind_the_held(frame, n, beyond, wall, r0)
@@ -127,8 +133,7 @@ def _walls_clear(info, series):
         name = f"c_{ax}{'hi' if wall['side'] > 0 else 'lo'}"
         if name not in series:
             return False
-        face = wall["position_m"] + (load["velocity_m_s"] or [0.0] * 3)[wall["axis"]] * t
-        if np.any(wall["side"] * (series[name] - face) > WALL_SLACK * r0):
+        if np.any(wall["side"] * (series[name] - _face(load, t)) > WALL_SLACK * r0):
             return False
     return True
 
