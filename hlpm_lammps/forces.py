@@ -104,7 +104,12 @@ class AngleForces:
             raise ValueError("one angle style per model")
         self.cross = self.style == "cross"
         per = lambda name: np.array([getattr(at, name) for at in types])[self.atype] if len(self.atype) else np.zeros(0)  # noqa: E731
-        self.K = {"cross": lambda: per("kss"), "cosine": lambda: per("k_cosine")}.get(self.style, lambda: 0.5 * per("beta"))()
+        if self.cross:
+            self.K = per("kss")
+        elif self.style == "cosine":
+            self.K = per("k_cosine")
+        else:
+            self.K = 0.5 * per("beta")  # LAMMPS' harmonic coefficient
         self.theta0 = per("theta0")
         self.r0 = per("r0")
 
