@@ -115,10 +115,8 @@ def sizes_2d(work, sizes):
                      "copy_GB_s_at_this_memory": copy_bandwidth(mb * 2**20)})
         log(f"2D {model.n_particles}: {per:.3e} s per atom-step, {rows[-1]['memory_kB_per_particle']:.2f} kB per "
             f"particle, a {mb:.0f} MB array copies at {rows[-1]['copy_GB_s_at_this_memory']:.1f} GB/s")
-        for f in d.glob("*.dump*"):
+        for f in [*d.glob("*.dump"), *d.glob("dump.*")]:
             f.unlink()  # the frames were only written to be timed
-        for f in d.glob("dump.*"):
-            f.unlink()
     return rows
 
 
