@@ -134,8 +134,9 @@ class Law:
         return {"law": self.name, "k_N_per_m": list(self.ks), "mass_kg": mass, "eps_max": eps, **self.extra_info}
 
     def bond_lines(self, units):
-        """``bond_style`` and ``bond_coeff`` lines (harmonic: K = k / 2, r0)."""
-        return ["bond_style      harmonic"] + [
+        """``bond_style`` and ``bond_coeff`` lines (harmonic: K = k / 2, r0): the plugin's
+        hlpm/harmonic, LAMMPS' harmonic with fix hlpm/break's stretch check in its force pass."""
+        return ["bond_style      hlpm/harmonic"] + [
             f"bond_coeff      {t + 1} {deck_number(bt.k / 2.0, 'stiffness', units)} {deck_number(bt.r0, 'length', units)}"
             for t, bt in enumerate(self.bond_types)]
 

@@ -66,7 +66,11 @@
 // are expected).
 //
 // Cost: a check that removes nothing reads the bond list and the positions once (and the angle
-// list, with angles); the per-atom work arrays are touched only when something is removed.
+// list, with angles); the per-atom work arrays are touched only when something is removed.  With
+// bond_style hlpm/harmonic (below; what hlpm_lammps' decks use for harmonic bonds) the stretch
+// check and the angle limits run inside the bond force pass instead, on the bonds that pass sets
+// aside: no pass of their own (keyword contact then needs Rc < Rmax).  Burning and compression
+// keep their place, before it.
 //
 // Built by hlpm_lammps (hlpm_lammps/plugin.py) against the headers of the LAMMPS it runs with.
 
@@ -88,6 +92,7 @@
 #include <mpi.h>
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <set>
 #include <cmath>
 #include <cstdlib>
@@ -126,6 +131,29 @@ template <class T> void read_shared(LAMMPS *lmp, FILE *fp, T *v, int n)
 }
 
 class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
+class BondHlpmHarmonic;  // below: its force pass sets the stretch check's candidates aside
+
+// a bond list entry set aside by a stretch check: its place in the list, the entry (i1, i2,
+// type), r^2, the stretch measure s, and whether the check broke it
+struct Candidate {
+  int pos;
+  int b[3];
+  double rsq, s;
+  bool gone;
+};
+
+// the entries of the neighbour bond list that broke (gone; cands in the list's order) out of it
+void drop_gone(Neighbor *neighbor, const std::vector<Candidate> &cands)
+{
+  int **bondlist = neighbor->bondlist;
+  int nbondlist = neighbor->nbondlist;
+  for (auto c = cands.rbegin(); c != cands.rend(); ++c) {  // from the end: every place above pos is settled
+    if (!c->gone) continue;
+    nbondlist--;
+    for (int k = 0; k < 3; k++) bondlist[c->pos][k] = bondlist[nbondlist][k];
+  }
+  neighbor->nbondlist = nbondlist;
+}
 
 class FixHlpmBreak : public Fix {
  public:
@@ -216,7 +244,7 @@ class FixHlpmBreak : public Fix {
 
   int setmask() override { return POST_INTEGRATE; }
 
-  void init() override;  // below BondHlpmThermal: finds it as the active bond style
+  void init() override;  // below the bond styles: finds the active one
 
   void post_integrate() override
   {
@@ -224,6 +252,8 @@ class FixHlpmBreak : public Fix {
     bool check = (step % nevery == 0);
     if (neighbor->lastcall != seen) pending.clear();  // a rebuild has put every pending pair in the pair lists
     seen = neighbor->lastcall;
+    pending.insert(pending.end(), fresh.begin(), fresh.end());  // broken at the last force pass, after any rebuild
+    fresh.clear();
     if (!check) {
       if (contactsq < 0.0) return;
       int mine = pending.empty() ? 0 : 1, any = 0;
@@ -233,7 +263,8 @@ class FixHlpmBreak : public Fix {
       watch_contact();
       return;
     }
-    comm->forward_comm();
+    bool early = !burn_name.empty() || compsq > 0.0;  // checks that run here, on the positions after the drift
+    if (!fused || early) comm->forward_comm();  // (the Verlet comm comes after post_integrate)
     grow();
     ready = false;
     T = Tb = nullptr;
@@ -248,8 +279,40 @@ class FixHlpmBreak : public Fix {
     bool active = false;
     if (Tb) active = burn(mine);
     if (compsq > 0.0) active = crush(mine) || active;
-    active = stretch(mine) || active;
+    if (fused) {  // the stretch check and the angle limits: fused_check(), from the bond style's force pass
+      std::copy(mine, mine + 6, held);
+      held_active = active;
+      arm_fused();
+    } else {
+      std::vector<Candidate> cands = collect();
+      active = stretch(mine, cands) || active;
+      drop_gone(neighbor, cands);
+      if (clipping) active = clip(mine) || active;
+      finish(mine, active);
+    }
+    if (contactsq >= 0.0) watch_contact();
+  }
+
+  void arm_fused();  // below BondHlpmHarmonic: this step's check goes to its force pass
+
+  // the stretch check and the angle limits on the bonds bond_style hlpm/harmonic's force pass set
+  // aside (cands: this step's candidates of every armed type; the broken ones marked gone), on the
+  // positions after the drift as in post_integrate, a rebuild since then included
+  void fused_check(std::vector<Candidate> &cands)
+  {
+    grow();
+    ready = false;  // a rebuild may have renumbered the atoms since post_integrate
+    double mine[6];
+    std::copy(held, held + 6, mine);
+    bool active = stretch(mine, cands) || held_active;
     if (clipping) active = clip(mine) || active;
+    finish(mine, active);
+  }
+
+  // this check's shares summed over the ranks into the fix's counts, and its breaks logged
+  void finish(const double *mine, bool active)
+  {
+    bigint step = update->ntimestep;
     if (active) {
       double all[6];
       MPI_Allreduce(mine, all, 6, MPI_DOUBLE, MPI_SUM, world);
@@ -266,7 +329,6 @@ class FixHlpmBreak : public Fix {
       laststep = step;
       if (logging) write_log(step);
     }
-    if (contactsq >= 0.0) watch_contact();
   }
 
   void write_restart(FILE *fp) override
@@ -367,6 +429,10 @@ class FixHlpmBreak : public Fix {
   bool clipping = false;
   bool ready = false;  // this check's partner[] zeroed and vel[] filled (owned and ghosts)
   std::vector<std::array<int, 2>> pending;  // broken pairs (local indices) since the last rebuild
+  std::vector<std::array<int, 2>> fresh;  // broken pairs not yet in pending (those of the force pass, when fused)
+  BondHlpmHarmonic *fused = nullptr;  // the active bond style when it is hlpm/harmonic
+  double held[6];  // a fused check's shares from post_integrate (burning, compression) ...
+  bool held_active = false;  // ... and whether any rank removed a bond there
   std::vector<tagint> logged;  // this check's broken pairs (lower ID first) to log
   FILE *logfile;  // rank 0's
   int logging = 0;
@@ -460,7 +526,7 @@ class FixHlpmBreak : public Fix {
         logged.push_back(std::max(tag[i1], tag[i2]));
       }
     }
-    if (contactsq >= 0.0) pending.push_back({i1, i2});
+    if (contactsq >= 0.0) fresh.push_back({i1, i2});
   }
 
   // burn: every bond of ours with a burning end out, its angles with it, its other ends exposed;
@@ -610,19 +676,30 @@ class FixHlpmBreak : public Fix {
     return theta < theta_lo || theta > theta_hi;
   }
 
-  // the stretch check on the bonds left; returns whether any rank had a candidate
-  bool stretch(double *mine)
+  // this check's stretch candidates among the bonds left (the unfused check's scan)
+  std::vector<Candidate> collect() const
+  {
+    std::vector<Candidate> cands;
+    int **bondlist = neighbor->bondlist;
+    for (int n = 0; n < neighbor->nbondlist; n++) {
+      double s, rsq;
+      if (candidate(bondlist[n], s, rsq)) cands.push_back({n, {bondlist[n][0], bondlist[n][1], bondlist[n][2]}, rsq, s, false});
+    }
+    return cands;
+  }
+
+  // the stretch check on the candidates (ours among cands): the mutual picks marked gone, their
+  // atoms' topology and their angles updated (the caller takes them out of the bond list);
+  // returns whether any rank had a candidate
+  bool stretch(double *mine, std::vector<Candidate> &cands)
   {
     tagint *tag = atom->tag;
-    int **bondlist = neighbor->bondlist;
-    int nbondlist = neighbor->nbondlist;
-
-    // pass 0: any candidate at all (the common check finds none, and writes nothing)
     int ncand = 0, anycand = 0;
-    for (int n = 0; n < nbondlist && !ncand; n++) {
-      double s, rsq;
-      if (candidate(bondlist[n], s, rsq)) ncand = 1;
-    }
+    for (const auto &c : cands)
+      if (ours(c.b)) {
+        ncand = 1;
+        break;
+      }
     MPI_Allreduce(&ncand, &anycand, 1, MPI_INT, MPI_MAX, world);
     if (!anycand) return false;
     prepare();
@@ -630,44 +707,34 @@ class FixHlpmBreak : public Fix {
     for (int i = 0; i < nall; i++) best[i] = 0.0;
 
     // pass 1: each atom's largest candidate s
-    for (int n = 0; n < nbondlist; n++) {
-      double s, rsq;
-      if (!candidate(bondlist[n], s, rsq)) continue;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      best[i1] = std::max(best[i1], s);
-      best[i2] = std::max(best[i2], s);
+    for (const auto &c : cands) {
+      if (!ours(c.b)) continue;
+      best[c.b[0]] = std::max(best[c.b[0]], c.s);
+      best[c.b[1]] = std::max(best[c.b[1]], c.s);
     }
     commflag = 1;
     if (force->newton_bond) comm->reverse_comm(this);
     comm->forward_comm(this);
 
     // pass 2: each atom's pick, the first in rank() order among its near-largest candidates
-    for (int n = 0; n < nbondlist; n++) {
-      double s, rsq;
-      if (!candidate(bondlist[n], s, rsq)) continue;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (s >= best[i1] * (1.0 - TIE)) pick(i1, tag[i2]);
-      if (s >= best[i2] * (1.0 - TIE)) pick(i2, tag[i1]);
+    for (const auto &c : cands) {
+      if (!ours(c.b)) continue;
+      int i1 = c.b[0], i2 = c.b[1];
+      if (c.s >= best[i1] * (1.0 - TIE)) pick(i1, tag[i2]);
+      if (c.s >= best[i2] * (1.0 - TIE)) pick(i2, tag[i1]);
     }
     commflag = 2;
     if (force->newton_bond) comm->reverse_comm(this);
     comm->forward_comm(this);  // picks and half-step velocities to the ghosts
 
-    // pass 3: remove the mutual picks and the angles on them, counting what they held
+    // pass 3: the mutual picks go, and the angles on them, counting what they held
     double half_dt = 0.5 * update->dt;
     int nlocal = atom->nlocal;
-    for (int n = 0; n < nbondlist;) {
-      double s, rsq;
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (!candidate(bondlist[n], s, rsq) || !mutual(i1, i2)) {
-        n++;
-        continue;
-      }
-      account(bondlist[n], rsq, half_dt, mine);
-      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
-      nbondlist--;
+    for (auto &c : cands) {
+      if (!ours(c.b) || !mutual(c.b[0], c.b[1])) continue;
+      account(c.b, c.rsq, half_dt, mine);
+      c.gone = true;
     }
-    neighbor->nbondlist = nbondlist;
     for (int i = 0; i < nlocal; i++) {
       if (!partner[i]) continue;
       int j = atom->map(partner[i]);
@@ -844,6 +911,8 @@ class FixHlpmBreak : public Fix {
   // a rebuild this step if a pair broken since the last one has come within the contact cut-off
   void watch_contact()
   {
+    pending.insert(pending.end(), fresh.begin(), fresh.end());
+    fresh.clear();
     double **x = atom->x;
     int mine = 0, any = 0;
     for (const auto &p : pending) {
@@ -1399,9 +1468,190 @@ class AngleHlpmCosine : public Angle {
   }
 };
 
+// bond_style hlpm/harmonic: LAMMPS' bond_style harmonic (E = K (r - r0)^2, K and r0 per type, the
+// same arithmetic term by term, so the same forces to the last bit) with fix hlpm/break's stretch
+// check fused into its force pass.  At a step where a fix hlpm/break checks (it arms the style in
+// post_integrate), the pass sets aside every bond of an armed type with r^2 > Rmax^2 instead of
+// applying its force; the fixes then run their stretch check and angle limits on those
+// candidates alone (FixHlpmBreak::fused_check, in the fixes' order), the broken ones leave the bond
+// list, and the survivors' forces are applied.  The check sees the positions after the drift, as
+// in post_integrate, and removes before any force of the step is applied, as there; it saves the
+// check's own pass over the bond list and the positions at every check.  In 2D the z terms (exact
+// zeros) are skipped.
+class BondHlpmHarmonic : public Bond {
+ public:
+  BondHlpmHarmonic(LAMMPS *lmp) : Bond(lmp) {}
+
+  ~BondHlpmHarmonic() override
+  {
+    if (allocated) {
+      memory->destroy(setflag);
+      memory->destroy(k);
+      memory->destroy(r0);
+    }
+  }
+
+  // fix (checking bond type type, breaking past r^2 = cutsq) checks at this step's force pass
+  void arm(FixHlpmBreak *fix, int type, double cutsq)
+  {
+    if (step != update->ntimestep) armed.clear();
+    step = update->ntimestep;
+    for (const auto &a : armed)
+      if (a.type == type) error->all(FLERR, "bond_style hlpm/harmonic: two fix hlpm/break on bond type {}", type);
+    armed.push_back({fix, type, cutsq});
+  }
+
+  void compute(int eflag, int vflag) override
+  {
+    ev_init(eflag, vflag);
+    bool check = !armed.empty() && step == update->ntimestep;
+    if (!check) {
+      armed.clear();
+      if (domain->dimension == 2) eval<2, false>(eflag);
+      else eval<3, false>(eflag);
+      return;
+    }
+    cut.assign(atom->nbondtypes + 1, std::numeric_limits<double>::infinity());
+    for (const auto &a : armed) cut[a.type] = a.cutsq;
+    cands.clear();
+    if (domain->dimension == 2) eval<2, true>(eflag);
+    else eval<3, true>(eflag);
+    for (const auto &a : armed) a.fix->fused_check(cands);
+    armed.clear();
+    drop_gone(neighbor, cands);
+    double *f = atom->f[0];
+    const double *x = atom->x[0];
+    int nlocal = atom->nlocal, newton = force->newton_bond;
+    for (const auto &c : cands) {
+      if (c.gone) continue;
+      double del[3];
+      for (int d = 0; d < 3; d++) del[d] = x[3 * c.b[0] + d] - x[3 * c.b[1] + d];
+      if (domain->dimension == 2) one<2>(c.b[0], c.b[1], c.b[2], c.rsq, del, f, nlocal, newton, eflag);
+      else one<3>(c.b[0], c.b[1], c.b[2], c.rsq, del, f, nlocal, newton, eflag);
+    }
+  }
+
+  template <int DIM, bool CHECK> void eval(int eflag)
+  {
+    const double *__restrict x = atom->x[0];  // contiguous n x 3 (memory->create), as the bond list
+    double *__restrict f = atom->f[0];
+    int nb = neighbor->nbondlist, nlocal = atom->nlocal, newton = force->newton_bond;
+    const int *bl = nb ? neighbor->bondlist[0] : nullptr;
+    for (int n = 0; n < nb; n++) {
+      int i1 = bl[3 * n], i2 = bl[3 * n + 1], t = bl[3 * n + 2];
+      double del[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < DIM; d++) del[d] = x[3 * i1 + d] - x[3 * i2 + d];
+      double rsq = del[0] * del[0] + del[1] * del[1];
+      if (DIM == 3) rsq += del[2] * del[2];
+      if (CHECK && rsq > cut[t]) {
+        cands.push_back({n, {i1, i2, t}, rsq, rsq, false});
+        continue;
+      }
+      one<DIM>(i1, i2, t, rsq, del, f, nlocal, newton, eflag);
+    }
+  }
+
+  // one bond's force (and energy and virial), as bond_style harmonic computes it
+  template <int DIM>
+  void one(int i1, int i2, int t, double rsq, const double *del, double *f, int nlocal, int newton, int eflag)
+  {
+    double r = std::sqrt(rsq);
+    double dr = r - r0[t];
+    double rk = k[t] * dr;
+    double fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
+    if (newton || i1 < nlocal)
+      for (int d = 0; d < DIM; d++) f[3 * i1 + d] += del[d] * fbond;
+    if (newton || i2 < nlocal)
+      for (int d = 0; d < DIM; d++) f[3 * i2 + d] -= del[d] * fbond;
+    if (evflag) ev_tally(i1, i2, nlocal, newton, eflag ? rk * dr : 0.0, fbond, del[0], del[1], del[2]);
+  }
+
+  void coeff(int narg, char **arg) override
+  {
+    if (narg != 3) error->all(FLERR, "bond_coeff for hlpm/harmonic: type K r0");
+    if (!allocated) allocate();
+    int lo, hi;
+    utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, lo, hi, error);
+    for (int t = lo; t <= hi; t++) {
+      k[t] = utils::numeric(FLERR, arg[1], false, lmp);
+      r0[t] = utils::numeric(FLERR, arg[2], false, lmp);
+      setflag[t] = 1;
+    }
+  }
+
+  double equilibrium_distance(int t) override { return r0[t]; }
+
+  void write_restart(FILE *fp) override
+  {
+    int n = atom->nbondtypes;
+    std::fwrite(&k[1], sizeof(double), n, fp);
+    std::fwrite(&r0[1], sizeof(double), n, fp);
+  }
+
+  void read_restart(FILE *fp) override
+  {
+    allocate();
+    int n = atom->nbondtypes;
+    for (double *v : {k, r0}) read_shared(lmp, fp, &v[1], n);
+    for (int t = 1; t <= n; t++) setflag[t] = 1;
+  }
+
+  void write_data(FILE *fp) override
+  {
+    for (int t = 1; t <= atom->nbondtypes; t++) std::fprintf(fp, "%d %.17g %.17g\n", t, k[t], r0[t]);
+  }
+
+  double single(int t, double rsq, int, int, double &fforce) override
+  {
+    double r = std::sqrt(rsq);
+    double dr = r - r0[t];
+    double rk = k[t] * dr;
+    fforce = r > 0.0 ? -2.0 * rk / r : 0.0;
+    return rk * dr;
+  }
+
+  void *extract(const char *str, int &dim) override
+  {
+    dim = 1;
+    if (std::strcmp(str, "k") == 0) return (void *) k;
+    if (std::strcmp(str, "r0") == 0) return (void *) r0;
+    return nullptr;
+  }
+
+ private:
+  struct Armed {
+    FixHlpmBreak *fix;
+    int type;
+    double cutsq;
+  };
+  double *k = nullptr, *r0 = nullptr;
+  std::vector<Armed> armed;  // the fixes checking at step, in their order
+  bigint step = -1;
+  std::vector<double> cut;  // per bond type: the r^2 past which the force pass sets a bond aside
+  std::vector<Candidate> cands;  // this check's candidates, in the bond list's order
+
+  void allocate()
+  {
+    allocated = 1;
+    int n = atom->nbondtypes + 1;
+    memory->create(k, n, "hlpm/harmonic:k");
+    memory->create(r0, n, "hlpm/harmonic:r0");
+    memory->create(setflag, n, "hlpm/harmonic:setflag");
+    for (int t = 0; t < n; t++) setflag[t] = 0;
+  }
+};
+
 void FixHlpmBreak::init()
 {
   thermal = dynamic_cast<BondHlpmThermal *>(force->bond);  // hybrid sub-styles: not found, r^2 it is
+  fused = dynamic_cast<BondHlpmHarmonic *>(force->bond);
+  if (fused && contactsq >= cutsq)  // a pair broken at the force pass would be in contact at once
+    error->all(FLERR, "fix hlpm/break with bond_style hlpm/harmonic needs a contact cut-off below Rmax");
+}
+
+void FixHlpmBreak::arm_fused()
+{
+  fused->arm(this, btype, cutsq);
 }
 
 double FixHlpmBreak::mechanical(int i1, int i2) const
@@ -1439,6 +1689,11 @@ static void *thermal_bond_creator(void *lmp)
   return (void *) new BondHlpmThermal((LAMMPS *) lmp);
 }
 
+static void *harmonic_bond_creator(void *lmp)
+{
+  return (void *) new BondHlpmHarmonic((LAMMPS *) lmp);
+}
+
 static void *cosine_angle_creator(void *lmp)
 {
   return (void *) new AngleHlpmCosine((LAMMPS *) lmp);
@@ -1468,6 +1723,10 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "hlpm/thermal";
   p.info = "harmonic bond whose rest length follows its temperature (hlpm_lammps)";
   p.creator.v1 = (void *) &thermal_bond_creator;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.name = "hlpm/harmonic";
+  p.info = "bond_style harmonic with fix hlpm/break's stretch check in its force pass (hlpm_lammps)";
+  p.creator.v1 = (void *) &harmonic_bond_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
   p.style = "angle";
   p.name = "hlpm/cosine";
