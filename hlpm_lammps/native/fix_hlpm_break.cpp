@@ -90,6 +90,7 @@
 #include "update.h"
 
 #include <mpi.h>
+#include <sys/mman.h>
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -128,6 +129,24 @@ template <class T> void read_shared(LAMMPS *lmp, FILE *fp, T *v, int n)
   if (n <= 0) return;
   if (lmp->comm->me == 0) utils::sfread(FLERR, v, sizeof(T), n, fp, nullptr, lmp->error);
   MPI_Bcast(v, n * (int) sizeof(T), MPI_BYTE, 0, lmp->world);
+}
+
+// Huge pages for an array the force pass streams: the 2 MiB pages inside [p, p + bytes) are
+// advised (MADV_HUGEPAGE) and collapsed now (MADV_COLLAPSE, Linux 6.1 on), so that a pass over
+// 1e6 particles' positions, forces and bonds does not miss the TLB on every 4 KiB page.  Where the
+// kernel offers none (no Linux, THP off, or no free huge page) the calls fail and nothing changes.
+void huge_pages(const void *p, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const uintptr_t huge = uintptr_t(2) << 20;
+  uintptr_t lo = ((uintptr_t) p + huge - 1) & ~(huge - 1), hi = ((uintptr_t) p + bytes) & ~(huge - 1);
+  if (!p || hi <= lo) return;
+  if (madvise((void *) lo, hi - lo, MADV_HUGEPAGE) != 0) return;
+#ifndef MADV_COLLAPSE
+#define MADV_COLLAPSE 25
+#endif
+  madvise((void *) lo, hi - lo, MADV_COLLAPSE);
+#endif
 }
 
 class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
@@ -1504,6 +1523,7 @@ class BondHlpmHarmonic : public Bond {
   void compute(int eflag, int vflag) override
   {
     ev_init(eflag, vflag);
+    if (atom->x != paged[0] || neighbor->bondlist != paged[1] || neighbor->anglelist != paged[2]) pages();
     bool check = !armed.empty() && step == update->ntimestep;
     if (!check) {
       armed.clear();
@@ -1629,6 +1649,23 @@ class BondHlpmHarmonic : public Bond {
   bigint step = -1;
   std::vector<double> cut;  // per bond type: the r^2 past which the force pass sets a bond aside
   std::vector<Candidate> cands;  // this check's candidates, in the bond list's order
+  const void *paged[3] = {nullptr, nullptr, nullptr};  // x, the bond and the angle list when pages() last ran
+
+  // huge pages for the arrays of every step's passes (a grown array is a new one: again then)
+  void pages()
+  {
+    size_t n = atom->nmax, nl = atom->nlocal;
+    for (double **a : {atom->x, atom->v, atom->f})
+      if (a) huge_pages(a[0], 3 * n * sizeof(double));
+    huge_pages(neighbor->get_xhold() ? neighbor->get_xhold()[0] : nullptr, 3 * nl * sizeof(double));
+    huge_pages(atom->type, n * sizeof(int));
+    huge_pages(atom->mask, n * sizeof(int));
+    if (neighbor->nbondlist) huge_pages(neighbor->bondlist[0], 3 * (size_t) neighbor->nbondlist * sizeof(int));
+    if (neighbor->nanglelist) huge_pages(neighbor->anglelist[0], 4 * (size_t) neighbor->nanglelist * sizeof(int));
+    paged[0] = atom->x;
+    paged[1] = neighbor->bondlist;
+    paged[2] = neighbor->anglelist;
+  }
 
   void allocate()
   {
