@@ -6,7 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
-from hlpm_lammps.analysis.waves import arrival_time
+from hlpm_lammps.analysis.waves import arrival_time, median
 from hlpm_lammps.runner import run_case
 
 from conftest import case
@@ -93,3 +93,9 @@ def test_arrival_time_is_the_front_midpoint():
     assert arrival_time(t, v, 1.0) == pytest.approx(0.3, abs=2e-4)
     assert arrival_time(t, 2.5 * v, 1.0) == pytest.approx(0.3, abs=2e-4)  # amplitude-free
     assert arrival_time(t, -v, 1.0) == pytest.approx(0.3, abs=2e-4)  # sign-free
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 10])
+def test_median_is_numpys(n):
+    a = np.random.default_rng(n).normal(size=n)
+    assert median(a) == np.median(a)

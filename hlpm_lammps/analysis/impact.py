@@ -22,6 +22,8 @@ record's maximum; filtered_load_at_first_break_N its value at the first break.
 
 import numpy as np
 
+from .waves import median
+
 
 def _dim(info):
     return info["dimension"]
@@ -55,7 +57,7 @@ LOAD_CFC = 600  # SAE J211-1 channel frequency class of the filtered load
 def filtered_load(t, rf, cfc=LOAD_CFC):
     """RF through the CFC filter (four-pole phaseless Butterworth, -3 dB at 5/3 x cfc Hz); RF
     unchanged when the series is sampled too coarsely for it (corner at or above Nyquist)."""
-    fs = 1.0 / float(np.median(np.diff(t)))
+    fs = 1.0 / median(np.diff(t))
     corner = 2.0775 * cfc
     if len(rf) < 16 or corner >= 0.5 * fs:
         return rf.copy()

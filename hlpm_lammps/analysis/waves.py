@@ -12,6 +12,14 @@ probe, of the samples above half the window's peak (robust to the ringing behind
 import numpy as np
 
 
+def median(a):
+    """np.median of a finite 1D array, written out: np.median imports numpy.ma on its first call
+    (7 ms, most of a small run's analysis)."""
+    s = np.sort(np.asarray(a, float).ravel())
+    n = s.size
+    return float(0.5 * (s[(n - 1) // 2] + s[n // 2])) if n else float("nan")
+
+
 def arrival_time(t, v, t_window):
     """Midpoint arrival time (s) of a step front in v(t) before t_window; NaN if none."""
     t = np.asarray(t)
@@ -25,7 +33,7 @@ def arrival_time(t, v, t_window):
     peak = s.max()
     if peak <= 0:
         return float("nan")
-    plateau = np.median(s[s >= 0.5 * peak])
+    plateau = median(s[s >= 0.5 * peak])
     half = 0.5 * plateau
     above = np.flatnonzero(s >= half)
     k = above[0]

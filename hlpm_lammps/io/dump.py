@@ -24,7 +24,8 @@ def read_series(path):
                 names = line[1:].split()
             else:
                 break
-    data = np.loadtxt(path, comments="#", ndmin=2)
+    with open(path) as fh:  # a file object: loadtxt opens a path through numpy's _datasource (gzip, bz2, lzma imports)
+        data = np.loadtxt(fh, comments="#", ndmin=2)
     return {name: data[:, i] for i, name in enumerate(names)}
 
 
