@@ -7,7 +7,9 @@ end (hlpm run and hlpm report: wall time, peak memory, output size).
 
 Loop times come from LAMMPS' own "Loop time of" lines (start-up and the final write excluded);
 memory from its "Per MPI rank memory allocation" line.  Every 2D size writes one dump frame per
-DUMP_EVERY steps, so that output costs the same per atom-step at every size.  Beside the costs,
+DUMP_EVERY steps and none at step 0 (dump_modify delay), so that output costs the same per
+atom-step at every size, and each size's figure is the best of two runs (the machine is shared:
+a neighbour's job only ever slows a run down).  Beside the costs,
 the memory bandwidth of a plain array copy as large as each size's LAMMPS memory, and the
 last-level cache the operating system reports: the loop streams ~0.6 kB per atom-step, so its
 cost follows the bandwidth of wherever its arrays live.  The machine is shared: every figure is
@@ -108,7 +110,10 @@ def sizes_2d(work, sizes):
     for n in sizes:
         steps = int(min(20000, max(DUMP_EVERY, WORK_ATOM_STEPS / n)) // DUMP_EVERY * DUMP_EVERY)
         model, d = deck_of(work, f"plate_{n}", plate_case(n, steps, extra=(f"outputs.dump_every={DUMP_EVERY}",)))
-        loop, mb = lmp(d)
+        deck = (d / "in.lmp").read_text()
+        at = deck.rindex("\nrun ")  # no frame at step 0: steps / DUMP_EVERY frames at every size
+        (d / "in.lmp").write_text(deck[:at] + "\ndump_modify     traj delay 1\ndump_modify     bonds delay 1" + deck[at:])
+        loop, mb = min(lmp(d) for _ in range(2))
         per = loop / (model.n_particles * steps)
         rows.append({"particles": model.n_particles, "steps": steps, "loop_s": loop, "s_per_atom_step": per,
                      "memory_MB": mb, "memory_kB_per_particle": mb * 1024 / model.n_particles,
