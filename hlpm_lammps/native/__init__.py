@@ -22,6 +22,9 @@ from ..errors import CaseError
 
 PLUGIN_FILE = "hlpm_break.so"  # the name a run directory's deck loads it by
 SOURCE = "fix_hlpm_break.cpp"
+# -O3 vectorises angle_style hlpm/cosine's arithmetic; -fno-math-errno lets it vectorise sqrt (no
+# errno to set, the same results): neither changes a floating-point result
+FLAGS = ["-O3", "-fno-math-errno", "-std=c++17", "-fPIC", "-shared"]
 
 
 def _lammps_dirs():
@@ -62,7 +65,7 @@ def plugin_path():
         raise CaseError("breaking runs on LAMMPS need fix hlpm/break, built with a C++ compiler: none found "
                         "(install g++ or set CXX)")
     version = _lammps_version()
-    key = hashlib.sha256(source + version.encode() + cxx.encode()).hexdigest()[:16]
+    key = hashlib.sha256(source + version.encode() + cxx.encode() + " ".join(FLAGS).encode()).hexdigest()[:16]
     out = _cache_dir() / key / PLUGIN_FILE
     if out.exists():
         return out
@@ -78,7 +81,7 @@ def plugin_path():
         src = Path(tmp) / SOURCE
         src.write_bytes(source)
         lib = Path(tmp) / PLUGIN_FILE
-        cmd = [cxx, "-O2", "-std=c++17", "-fPIC", "-shared", f"-I{include}", f"-I{mpi}",
+        cmd = [cxx, *FLAGS, f"-I{include}", f"-I{mpi}",
                f'-DHLPM_LAMMPS_VERSION="{version}"', str(src), "-o", str(lib)]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0:

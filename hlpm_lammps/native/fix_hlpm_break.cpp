@@ -1367,51 +1367,86 @@ class AngleHlpmCosine : public Angle {
     else eval<3>(eflag);
   }
 
+  // In blocks of BLOCK angles: gather the arms, then the arithmetic over the block in loops the
+  // compiler vectorises (no scatter in them), then add the forces in the list's order.  Each
+  // angle's arithmetic is the same as one at a time; only the instructions that carry it change.
+  static constexpr int BLOCK = 16;
+
   template <int DIM> void eval(int eflag)
   {
     const double *__restrict x = atom->x[0];  // contiguous n x 3 (memory->create), as the lists below
     double *__restrict f = atom->f[0];
     const int *al = neighbor->nanglelist ? neighbor->anglelist[0] : nullptr;
     int nal = neighbor->nanglelist, nlocal = atom->nlocal, newton = force->newton_bond;
+    alignas(64) double d1[3][BLOCK], d2[3][BLOCK], f1[3][BLOCK], f3[3][BLOCK], kb[BLOCK], cb[BLOCK], eb[BLOCK];
     int centre = -1;
     double fc[3] = {0.0, 0.0, 0.0};
-    for (int n = 0; n < nal; n++) {
-      int i1 = al[4 * n], i2 = al[4 * n + 1], i3 = al[4 * n + 2], t = al[4 * n + 3];
-      if (i2 != centre) {
-        if (centre >= 0)
-          for (int d = 0; d < DIM; d++) f[3 * centre + d] += fc[d];
-        centre = i2;
-        fc[0] = fc[1] = fc[2] = 0.0;
+    for (int n0 = 0; n0 < nal; n0 += BLOCK) {
+      int m = std::min(BLOCK, nal - n0);
+      for (int j = 0; j < BLOCK; j++) {
+        if (j < m) {
+          const int *a = al + 4 * (n0 + j);
+          for (int d = 0; d < DIM; d++) {
+            d1[d][j] = x[3 * a[0] + d] - x[3 * a[1] + d];
+            d2[d][j] = x[3 * a[2] + d] - x[3 * a[1] + d];
+          }
+          kb[j] = k[a[3]];
+          cb[j] = c0[a[3]];
+        } else {  // padding: a right angle without stiffness (no force, no NaN)
+          for (int d = 0; d < DIM; d++) d1[d][j] = d2[d][j] = 0.0;
+          d1[0][j] = d2[1][j] = 1.0;
+          kb[j] = cb[j] = 0.0;
+        }
       }
-      double d1[3] = {0.0, 0.0, 0.0}, d2[3] = {0.0, 0.0, 0.0};
-      for (int d = 0; d < DIM; d++) {
-        d1[d] = x[3 * i1 + d] - x[3 * i2 + d];
-        d2[d] = x[3 * i3 + d] - x[3 * i2 + d];
+      for (int j = 0; j < BLOCK; j++) {
+        double rsq1 = d1[0][j] * d1[0][j] + d1[1][j] * d1[1][j];
+        double rsq2 = d2[0][j] * d2[0][j] + d2[1][j] * d2[1][j];
+        double dot = d1[0][j] * d2[0][j] + d1[1][j] * d2[1][j];
+        if (DIM == 3) {
+          rsq1 += d1[2][j] * d1[2][j];
+          rsq2 += d2[2][j] * d2[2][j];
+          dot += d1[2][j] * d2[2][j];
+        }
+        double q = 1.0 / (rsq1 * rsq2), ir = std::sqrt(q);  // 1 / (r1 r2)
+        double c = dot * ir;
+        c = c < -1.0 ? -1.0 : c;
+        c = c > 1.0 ? 1.0 : c;
+        double dc = c - cb[j];
+        double tk = kb[j] * dc;
+        double a = 2.0 * tk;
+        double a11 = a * c * q * rsq2, a12 = -a * ir, a22 = a * c * q * rsq1;  // a c / r1^2, -a / (r1 r2), a c / r2^2
+        for (int d = 0; d < DIM; d++) {
+          f1[d][j] = a11 * d1[d][j] + a12 * d2[d][j];
+          f3[d][j] = a22 * d2[d][j] + a12 * d1[d][j];
+        }
+        eb[j] = tk * dc;
       }
-      double rsq1 = 0.0, rsq2 = 0.0, dot = 0.0;
-      for (int d = 0; d < DIM; d++) {
-        rsq1 += d1[d] * d1[d];
-        rsq2 += d2[d] * d2[d];
-        dot += d1[d] * d2[d];
+      for (int j = 0; j < m; j++) {
+        const int *a = al + 4 * (n0 + j);
+        int i1 = a[0], i2 = a[1], i3 = a[2];
+        if (i2 != centre) {
+          if (centre >= 0)
+            for (int d = 0; d < DIM; d++) f[3 * centre + d] += fc[d];
+          centre = i2;
+          fc[0] = fc[1] = fc[2] = 0.0;
+        }
+        if (newton || i1 < nlocal)
+          for (int d = 0; d < DIM; d++) f[3 * i1 + d] += f1[d][j];
+        if (newton || i2 < nlocal)
+          for (int d = 0; d < DIM; d++) fc[d] -= f1[d][j] + f3[d][j];
+        if (newton || i3 < nlocal)
+          for (int d = 0; d < DIM; d++) f[3 * i3 + d] += f3[d][j];
+        if (evflag) {
+          double g1[3] = {0.0, 0.0, 0.0}, g3[3] = {0.0, 0.0, 0.0}, e1[3] = {0.0, 0.0, 0.0}, e2[3] = {0.0, 0.0, 0.0};
+          for (int d = 0; d < DIM; d++) {
+            g1[d] = f1[d][j];
+            g3[d] = f3[d][j];
+            e1[d] = d1[d][j];
+            e2[d] = d2[d][j];
+          }
+          ev_tally(i1, i2, i3, nlocal, newton, eflag ? eb[j] : 0.0, g1, g3, e1[0], e1[1], e1[2], e2[0], e2[1], e2[2]);
+        }
       }
-      double q = 1.0 / (rsq1 * rsq2), ir = std::sqrt(q);  // 1 / (r1 r2)
-      double c = std::max(-1.0, std::min(1.0, dot * ir));
-      double dc = c - c0[t];
-      double tk = k[t] * dc;
-      double a = 2.0 * tk;
-      double a11 = a * c * q * rsq2, a12 = -a * ir, a22 = a * c * q * rsq1;  // a c / r1^2, -a / (r1 r2), a c / r2^2
-      double f1[3] = {0.0, 0.0, 0.0}, f3[3] = {0.0, 0.0, 0.0};
-      for (int d = 0; d < DIM; d++) {
-        f1[d] = a11 * d1[d] + a12 * d2[d];
-        f3[d] = a22 * d2[d] + a12 * d1[d];
-      }
-      if (newton || i1 < nlocal)
-        for (int d = 0; d < DIM; d++) f[3 * i1 + d] += f1[d];
-      if (newton || i2 < nlocal)
-        for (int d = 0; d < DIM; d++) fc[d] -= f1[d] + f3[d];
-      if (newton || i3 < nlocal)
-        for (int d = 0; d < DIM; d++) f[3 * i3 + d] += f3[d];
-      if (evflag) ev_tally(i1, i2, i3, nlocal, newton, eflag ? tk * dc : 0.0, f1, f3, d1[0], d1[1], d1[2], d2[0], d2[1], d2[2]);
     }
     if (centre >= 0)
       for (int d = 0; d < DIM; d++) f[3 * centre + d] += fc[d];
