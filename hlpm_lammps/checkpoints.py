@@ -2,8 +2,8 @@
 
 checkpoint.json names the engine, the step the checkpoint holds and the engine's own state
 besides its state file: LAMMPS' restart file checkpoint.restart (positions, velocities, bonds,
-angles, i_nb0, fix hlpm/break's counts and energy, fix hlpm/sum's work), and the driver's
-compression counts; the reference engine's checkpoint.pkl (its whole integrator state).
+angles, i_nb0, fix hlpm/break's counts and energy, fix hlpm/sum's work); the reference engine's
+checkpoint.pkl (its whole integrator state).
 """
 
 import json

@@ -8,7 +8,7 @@ def broken_bond_log(rundir):
     """(k, 3) int array: step, id1, id2 with id1 < id2.
 
     Both engines log the exact step of each break (broken_bonds.dat: the reference engine, and
-    fix hlpm/break with the LAMMPS driver's compression check).  bond_style quartic breaks bonds
+    fix hlpm/break's log, compression breaks included).  bond_style quartic breaks bonds
     without a log: there, the first dump step at which the bond is missing from bonds.dump
     (resolution: outputs.dump_every).
     """

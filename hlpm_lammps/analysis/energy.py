@@ -3,8 +3,8 @@
 E(t) = KE + PE + R(t) - W(t) (docs/physics.md#energy-balance).  R is what the removals took from
 KE + PE, counted by both engines at each removal (series column v_released): the bond's and its
 angles' energy at the check positions plus dt/2 x the power of their forces on the half-step
-velocities, the second half kick they no longer give (LAMMPS: fix hlpm/break, hlpm_lammps/native;
-the driver's compression and angle checks add theirs, v_edriver).  bond_style quartic breaks
+velocities, the second half kick they no longer give (LAMMPS: fix hlpm/break, hlpm_lammps/native,
+compression breaks and the angle limits included).  bond_style quartic breaks
 bonds inside LAMMPS' force pass without reporting them: there R is estimated as the energy a
 bond holds at r_break, type by type (model.json break_energy_J), per broken bond.  W is the work
 of the loads: tractions through the ``fix addforce`` energy (-sum x.F, relative to its initial
