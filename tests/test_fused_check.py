@@ -44,13 +44,15 @@ def _both(c, tmp_path, ranks=1):
         (d / "in.lmp").write_text(deck + 'print "ANGLES $(f_brk[4]) CLIPPED $(f_brk[7])"\n')
         _run(d, ranks)
         rows = np.loadtxt(d / "broken_bonds.dat", ndmin=2)
-        counts = re.findall(r"^ANGLES (\S+) CLIPPED (\S+)$", (d / "log.lammps").read_text(), re.M)[-1]
-        out[name] = (rows, read_series(d / "series.dat"), tuple(map(float, counts)))
+        log = (d / "log.lammps").read_text()
+        counts = re.findall(r"^ANGLES (\S+) CLIPPED (\S+)$", log, re.M)[-1]
+        builds = sum(map(int, re.findall(r"^Neighbor list builds = (\d+)", log, re.M)))
+        out[name] = (rows, read_series(d / "series.dat"), tuple(map(float, counts)), builds)
     return out
 
 
-def _same(out, min_broken):
-    (fr, fs, fa), (hr, hs, ha) = out["fused"], out["harmonic"]
+def _same(out, min_broken, rtol=1e-9):
+    (fr, fs, fa, _), (hr, hs, ha, _) = out["fused"], out["harmonic"]
     assert len(fr) >= min_broken
     assert fa == ha  # angles removed with bonds, angles clipped
     assert np.array_equal(fr, hr)  # same bonds, same steps, same order in the log
@@ -58,15 +60,29 @@ def _same(out, min_broken):
         if col.startswith("f_brk") or col.startswith("v_ncomp"):
             assert np.array_equal(fs[col], hs[col]), col
     e = hs["v_released"]
-    assert np.allclose(fs["v_released"], e, rtol=1e-9, atol=1e-12 * np.max(np.abs(e)))
+    assert np.allclose(fs["v_released"], e, rtol=rtol, atol=1e-12 * np.max(np.abs(e)))
     k = hs["c_ekin"] + hs["c_epot"]
-    assert np.max(np.abs(fs["c_ekin"] + fs["c_epot"] - k)) <= 1e-9 * np.max(np.abs(k))
+    assert np.max(np.abs(fs["c_ekin"] + fs["c_epot"] - k)) <= rtol * np.max(np.abs(k))
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
 def test_fracture_with_contact_same_breaks(ranks, tmp_path):
     """The shrunk poisson_fracture_021 (alpha_beta, contact on, ~70 breaks), serial and on 2 ranks."""
     _same(_both(small_fracture(), tmp_path, ranks), 50)
+
+
+def test_contact_after_breaking_on_two_ranks(tmp_path):
+    """The strip driven into the wall at 60 m/s shatters near the wall (1328 breaks in 700 steps);
+    with contact on, broken pairs pressed together again force rebuilds, some of them pairs across
+    the ranks' boundary.  The rebuilds need not fall on the same steps: a pair broken in the force
+    pass joins the pair lists at the next rebuild, one broken in post_integrate at a rebuild of its
+    own step.  Either way its contact force is never missed.  (Run on, this strip's engines part by
+    chaos: the last-bit difference of the force sums grows from step ~360 and the logs part at
+    step ~950.)"""
+    c = case("wave_2d_kinematic", "interaction.contact=true", "protocol.n_steps=700")
+    out = _both(c, tmp_path, ranks=2)
+    _same(out, 1000, rtol=1e-6)  # by step 600 the positions part by 1e-9 r0 (measured), the energies by ~1e-8
+    assert min(out[name][3] for name in out) > 100  # rebuilds: the wall's pressure keeps the skin moving
 
 
 def test_angle_limits_and_compression_same_breaks(tmp_path):

@@ -23,8 +23,9 @@ from ..errors import CaseError
 PLUGIN_FILE = "hlpm_break.so"  # the name a run directory's deck loads it by
 SOURCE = "fix_hlpm_break.cpp"
 # -O3 vectorises angle_style hlpm/cosine's arithmetic; -fno-math-errno lets it vectorise sqrt (no
-# errno to set, the same results): neither changes a floating-point result
-FLAGS = ["-O3", "-fno-math-errno", "-std=c++17", "-fPIC", "-shared"]
+# errno to set, the same results); -ffp-contract=off keeps a * b + c two roundings where the target
+# has FMA, so that the styles give LAMMPS' own results to the last bit everywhere
+FLAGS = ["-O3", "-fno-math-errno", "-ffp-contract=off", "-std=c++17", "-fPIC", "-shared"]
 
 
 def _lammps_dirs():

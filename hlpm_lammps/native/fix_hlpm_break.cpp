@@ -69,8 +69,11 @@
 // list, with angles); the per-atom work arrays are touched only when something is removed.  With
 // bond_style hlpm/harmonic (below; what hlpm_lammps' decks use for harmonic bonds) the stretch
 // check and the angle limits run inside the bond force pass instead, on the bonds that pass sets
-// aside: no pass of their own (keyword contact then needs Rc < Rmax).  Burning and compression
-// keep their place, before it.
+// aside: no pass of their own (keyword contact then needs Rc < Rmax; one fix per bond type).
+// Burning and compression keep their place in post_integrate, so with several bond types every
+// type's burning and compression now come before the first type's stretch check: the same bonds
+// break, but an angle on bonds of two types removed at one check may be counted in another
+// fix's [4] and [3] (the totals are the same).
 //
 // Built by hlpm_lammps (hlpm_lammps/plugin.py) against the headers of the LAMMPS it runs with.
 
@@ -133,11 +136,26 @@ template <class T> void read_shared(LAMMPS *lmp, FILE *fp, T *v, int n)
 
 // Huge pages for an array the force pass streams: the 2 MiB pages inside [p, p + bytes) are
 // advised (MADV_HUGEPAGE) and collapsed now (MADV_COLLAPSE, Linux 6.1 on), so that a pass over
-// 1e6 particles' positions, forces and bonds does not miss the TLB on every 4 KiB page.  Where the
-// kernel offers none (no Linux, THP off, or no free huge page) the calls fail and nothing changes.
+// 1e6 particles' positions, forces and bonds does not miss the TLB on every 4 KiB page.  Nothing
+// is asked where the machine's transparent huge pages are off ("[never]"); where the kernel has
+// none to give (no Linux, an older kernel, no free huge page) the calls fail and nothing changes.
+bool huge_pages_allowed()
+{
+  static const bool allowed = [] {
+    FILE *fp = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+    if (!fp) return false;
+    char line[128] = {0};
+    bool never = std::fgets(line, sizeof(line), fp) && std::strstr(line, "[never]");
+    std::fclose(fp);
+    return !never;
+  }();
+  return allowed;
+}
+
 void huge_pages(const void *p, size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (!huge_pages_allowed()) return;
   const uintptr_t huge = uintptr_t(2) << 20;
   uintptr_t lo = ((uintptr_t) p + huge - 1) & ~(huge - 1), hi = ((uintptr_t) p + bytes) & ~(huge - 1);
   if (!p || hi <= lo) return;
@@ -269,17 +287,11 @@ class FixHlpmBreak : public Fix {
   {
     bigint step = update->ntimestep;
     bool check = (step % nevery == 0);
-    if (neighbor->lastcall != seen) pending.clear();  // a rebuild has put every pending pair in the pair lists
-    seen = neighbor->lastcall;
-    pending.insert(pending.end(), fresh.begin(), fresh.end());  // broken at the last force pass, after any rebuild
-    fresh.clear();
+    if (neighbor->ncalls != seen) pending.clear();  // a rebuild has put every pending pair in the pair lists
+    seen = neighbor->ncalls;
+    merge_fresh();  // broken at the last force pass (fused), unless a rebuild has come since
     if (!check) {
-      if (contactsq < 0.0) return;
-      int mine = pending.empty() ? 0 : 1, any = 0;
-      MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
-      if (!any) return;
-      comm->forward_comm();  // current ghost positions (the Verlet comm comes after post_integrate)
-      watch_contact();
+      if (contactsq >= 0.0) watch_pending();
       return;
     }
     bool early = !burn_name.empty() || compsq > 0.0;  // checks that run here, on the positions after the drift
@@ -309,7 +321,9 @@ class FixHlpmBreak : public Fix {
       if (clipping) active = clip(mine) || active;
       finish(mine, active);
     }
-    if (contactsq >= 0.0) watch_contact();
+    if (contactsq < 0.0) return;
+    if (fused && !early) watch_pending();  // the ghosts' positions are the last step's here
+    else watch_contact();
   }
 
   void arm_fused();  // below BondHlpmHarmonic: this step's check goes to its force pass
@@ -449,6 +463,7 @@ class FixHlpmBreak : public Fix {
   bool ready = false;  // this check's partner[] zeroed and vel[] filled (owned and ghosts)
   std::vector<std::array<int, 2>> pending;  // broken pairs (local indices) since the last rebuild
   std::vector<std::array<int, 2>> fresh;  // broken pairs not yet in pending (those of the force pass, when fused)
+  bigint fresh_builds = -1;  // neighbor->ncalls when fresh was filled
   BondHlpmHarmonic *fused = nullptr;  // the active bond style when it is hlpm/harmonic
   double held[6];  // a fused check's shares from post_integrate (burning, compression) ...
   bool held_active = false;  // ... and whether any rank removed a bond there
@@ -545,7 +560,10 @@ class FixHlpmBreak : public Fix {
         logged.push_back(std::max(tag[i1], tag[i2]));
       }
     }
-    if (contactsq >= 0.0) fresh.push_back({i1, i2});
+    if (contactsq >= 0.0) {
+      fresh.push_back({i1, i2});
+      fresh_builds = neighbor->ncalls;
+    }
   }
 
   // burn: every bond of ours with a burning end out, its angles with it, its other ends exposed;
@@ -928,10 +946,28 @@ class FixHlpmBreak : public Fix {
   }
 
   // a rebuild this step if a pair broken since the last one has come within the contact cut-off
+  // the pairs broken since the last look into pending, unless a rebuild (a run's set-up included)
+  // has come since they broke: then they are in the pair lists, and their local indices stale
+  void merge_fresh()
+  {
+    if (fresh_builds == neighbor->ncalls) pending.insert(pending.end(), fresh.begin(), fresh.end());
+    fresh.clear();
+  }
+
+  // watch_contact after a forward comm of the positions, when any rank has a pending pair
+  void watch_pending()
+  {
+    merge_fresh();
+    int mine = pending.empty() ? 0 : 1, any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return;
+    comm->forward_comm();  // current ghost positions (the Verlet comm comes after post_integrate)
+    watch_contact();
+  }
+
   void watch_contact()
   {
-    pending.insert(pending.end(), fresh.begin(), fresh.end());
-    fresh.clear();
+    merge_fresh();
     double **x = atom->x;
     int mine = 0, any = 0;
     for (const auto &p : pending) {
