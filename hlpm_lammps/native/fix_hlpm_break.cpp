@@ -1294,10 +1294,7 @@ class BondHlpmThermal : public Bond {
   void write_restart(FILE *fp) override
   {
     int n = atom->nbondtypes;
-    std::fwrite(&k[1], sizeof(double), n, fp);
-    std::fwrite(&r0[1], sizeof(double), n, fp);
-    std::fwrite(&alpha[1], sizeof(double), n, fp);
-    std::fwrite(&tref[1], sizeof(double), n, fp);
+    for (double *v : {k, r0, alpha, tref}) std::fwrite(&v[1], sizeof(double), n, fp);
     for (int t = 1; t <= n; t++) {
       int npt = (int) softT[t].size();
       std::fwrite(&npt, sizeof(int), 1, fp);
@@ -1507,8 +1504,7 @@ class AngleHlpmCosine : public Angle {
   void write_restart(FILE *fp) override
   {
     int n = atom->nangletypes;
-    std::fwrite(&k[1], sizeof(double), n, fp);
-    std::fwrite(&theta0[1], sizeof(double), n, fp);
+    for (double *v : {k, theta0}) std::fwrite(&v[1], sizeof(double), n, fp);
   }
 
   void read_restart(FILE *fp) override
@@ -1675,8 +1671,7 @@ class BondHlpmHarmonic : public Bond {
   void write_restart(FILE *fp) override
   {
     int n = atom->nbondtypes;
-    std::fwrite(&k[1], sizeof(double), n, fp);
-    std::fwrite(&r0[1], sizeof(double), n, fp);
+    for (double *v : {k, r0}) std::fwrite(&v[1], sizeof(double), n, fp);
   }
 
   void read_restart(FILE *fp) override
