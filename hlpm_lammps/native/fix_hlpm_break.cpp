@@ -170,8 +170,8 @@ void huge_pages(const void *p, size_t bytes)
 class BondHlpmThermal;  // below: its rest lengths give fix hlpm/break the mechanical stretch
 class BondHlpmHarmonic;  // below: its force pass sets the stretch check's candidates aside
 
-// a bond list entry set aside by a stretch check: its place in the list, the entry (i1, i2,
-// type), r^2, the stretch measure s, and whether the check broke it
+// a bond list entry a check set aside (stretch, burning, compression): its place in the list,
+// the entry (i1, i2, type), r^2, the stretch measure s, and whether the check broke it
 struct Candidate {
   int pos;
   int b[3];
@@ -620,11 +620,13 @@ class FixHlpmBreak : public Fix {
   // Returns whether any rank removed one (then mine holds this rank's share).
   template <class Gone, class Begin, class Each> bool remove_bonds(double *mine, Gone gone, Begin begin, Each each)
   {
+    std::vector<Candidate> cands;  // every one goes
     int **bondlist = neighbor->bondlist;
-    int nbondlist = neighbor->nbondlist;
-    int here = 0, any = 0;
-    for (int n = 0; n < nbondlist && !here; n++)
-      if (ours(bondlist[n]) && gone(bondlist[n])) here = 1;
+    for (int n = 0; n < neighbor->nbondlist; n++) {
+      const int *b = bondlist[n];
+      if (ours(b) && gone(b)) cands.push_back({n, {b[0], b[1], b[2]}, distsq(atom->x, b[0], b[1]), 0.0, true});
+    }
+    int here = cands.empty() ? 0 : 1, any = 0;
     MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_MAX, world);
     if (!any) return false;
     prepare();
@@ -632,20 +634,13 @@ class FixHlpmBreak : public Fix {
     double half_dt = 0.5 * update->dt;
     tagint *tag = atom->tag;
     std::vector<tagint> mypairs;
-    for (int n = 0; n < nbondlist;) {
-      int i1 = bondlist[n][0], i2 = bondlist[n][1];
-      if (!ours(bondlist[n]) || !gone(bondlist[n])) {
-        n++;
-        continue;
-      }
-      each(bondlist[n]);
-      account(bondlist[n], distsq(atom->x, i1, i2), half_dt, mine);
-      mypairs.push_back(std::min(tag[i1], tag[i2]));
-      mypairs.push_back(std::max(tag[i1], tag[i2]));
-      for (int k = 0; k < 3; k++) bondlist[n][k] = bondlist[nbondlist - 1][k];
-      nbondlist--;
+    for (const auto &c : cands) {
+      each(c.b);
+      account(c.b, c.rsq, half_dt, mine);
+      mypairs.push_back(std::min(tag[c.b[0]], tag[c.b[1]]));
+      mypairs.push_back(std::max(tag[c.b[0]], tag[c.b[1]]));
     }
-    neighbor->nbondlist = nbondlist;
+    drop_gone(neighbor, cands);
     mine[0] += forget_everywhere(mypairs, half_dt, mine[2]);
     return true;
   }
