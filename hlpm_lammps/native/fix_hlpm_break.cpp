@@ -940,7 +940,6 @@ class FixHlpmBreak : public Fix {
     std::fflush(logfile);
   }
 
-  // a rebuild this step if a pair broken since the last one has come within the contact cut-off
   // the pairs broken since the last look into pending, unless a rebuild (a run's set-up included)
   // has come since they broke: then they are in the pair lists, and their local indices stale
   void merge_fresh()
@@ -960,6 +959,7 @@ class FixHlpmBreak : public Fix {
     watch_contact();
   }
 
+  // a rebuild this step if a pair broken since the last one has come within the contact cut-off
   void watch_contact()
   {
     merge_fresh();
@@ -1366,7 +1366,6 @@ class BondHlpmThermal : public Bond {
   double *temperatures() { return double_property(atom, error, "T", "bond_style hlpm/thermal"); }
 };
 
-// fix hlpm/break's uses of bond_style hlpm/thermal (which has to be complete here)
 // angle_style hlpm/cosine: E = K (cos theta - cos theta0)^2 (LAMMPS' cosine/squared form; angle_coeff
 // T K theta0_deg).  hlpm_lammps' cheaper angular spring (interaction.angle_form = "cosine",
 // docs/physics.md#angular-form): no acos per angle (a third of harmonic's time here), and the same
@@ -1633,19 +1632,27 @@ class BondHlpmHarmonic : public Bond {
     }
   }
 
-  // one bond's force (and energy and virial), as bond_style harmonic computes it
-  template <int DIM>
-  void one(int i1, int i2, int t, double rsq, const double *del, double *f, int nlocal, int newton, int eflag)
+  // a bond of type t at r^2 = rsq: its energy, and fbond = F / r, as bond_style harmonic computes them
+  double law(int t, double rsq, double &fbond) const
   {
     double r = std::sqrt(rsq);
     double dr = r - r0[t];
     double rk = k[t] * dr;
-    double fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
+    fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
+    return rk * dr;
+  }
+
+  // one bond's force (and energy and virial)
+  template <int DIM>
+  void one(int i1, int i2, int t, double rsq, const double *del, double *f, int nlocal, int newton, int eflag)
+  {
+    double fbond;
+    double ebond = law(t, rsq, fbond);
     if (newton || i1 < nlocal)
       for (int d = 0; d < DIM; d++) f[3 * i1 + d] += del[d] * fbond;
     if (newton || i2 < nlocal)
       for (int d = 0; d < DIM; d++) f[3 * i2 + d] -= del[d] * fbond;
-    if (evflag) ev_tally(i1, i2, nlocal, newton, eflag ? rk * dr : 0.0, fbond, del[0], del[1], del[2]);
+    if (evflag) ev_tally(i1, i2, nlocal, newton, eflag ? ebond : 0.0, fbond, del[0], del[1], del[2]);
   }
 
   void coeff(int narg, char **arg) override
@@ -1682,14 +1689,7 @@ class BondHlpmHarmonic : public Bond {
     for (int t = 1; t <= atom->nbondtypes; t++) std::fprintf(fp, "%d %.17g %.17g\n", t, k[t], r0[t]);
   }
 
-  double single(int t, double rsq, int, int, double &fforce) override
-  {
-    double r = std::sqrt(rsq);
-    double dr = r - r0[t];
-    double rk = k[t] * dr;
-    fforce = r > 0.0 ? -2.0 * rk / r : 0.0;
-    return rk * dr;
-  }
+  double single(int t, double rsq, int, int, double &fforce) override { return law(t, rsq, fforce); }
 
   void *extract(const char *str, int &dim) override
   {
@@ -1739,6 +1739,7 @@ class BondHlpmHarmonic : public Bond {
   }
 };
 
+// fix hlpm/break's uses of the bond styles (which have to be complete here)
 void FixHlpmBreak::init()
 {
   thermal = dynamic_cast<BondHlpmThermal *>(force->bond);  // hybrid sub-styles: not found, r^2 it is
