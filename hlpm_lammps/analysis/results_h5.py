@@ -19,6 +19,7 @@ SUPPORT_BODY = -2
 
 
 _STR = h5py.string_dtype()  # the attributes' type: variable-length UTF-8, as ds.attrs[key] = "..." writes them
+_STR_TYPE = h5t.py_create(_STR, logical=True)
 
 
 def _put(group, name, data, units, **attrs):
@@ -32,7 +33,7 @@ def _put(group, name, data, units, **attrs):
         dsid.write(h5s.ALL, h5s.ALL, data)
     for key, value in {"units": units, **attrs}.items():
         if isinstance(value, str):
-            a = h5a.create(dsid, key.encode(), h5t.py_create(_STR, logical=True), h5s.create(h5s.SCALAR))
+            a = h5a.create(dsid, key.encode(), _STR_TYPE, h5s.create(h5s.SCALAR))
             a.write(np.array(value, dtype=_STR))
         else:
             h5py.Dataset(dsid).attrs[key] = value

@@ -18,13 +18,13 @@ import numpy as np
 def read_series(path):
     """Columns of series.dat as a dict of 1D arrays (keys as in its header)."""
     names = None
-    with open(path) as fh:
+    with open(path) as fh:  # a file object: loadtxt opens a path through numpy's _datasource (gzip, bz2, lzma imports)
         for line in fh:
             if line.startswith("#"):
                 names = line[1:].split()
             else:
                 break
-    with open(path) as fh:  # a file object: loadtxt opens a path through numpy's _datasource (gzip, bz2, lzma imports)
+        fh.seek(0)
         data = np.loadtxt(fh, comments="#", ndmin=2)
     return {name: data[:, i] for i, name in enumerate(names)}
 

@@ -4,8 +4,8 @@ built on first use against the headers of the installed LAMMPS wheel.
 The build needs a C++17 compiler (``c++``, or $CXX); the library goes to a cache folder
 ($HLPM_CACHE, else $XDG_CACHE_HOME/hlpm_lammps, else ~/.cache/hlpm_lammps, else a per-user folder
 in the temporary directory when that one cannot be made), named after a hash
-of the source, the LAMMPS version and the compiler, so that a changed source or LAMMPS rebuilds
-it.  Concurrent builds (mpiexec ranks) are safe: each writes a private file and renames it.
+of the source, the LAMMPS version, the compiler and its flags, so that a change to any of them
+rebuilds it.  Concurrent builds (mpiexec ranks) are safe: each writes a private file and renames it.
 """
 
 import datetime
