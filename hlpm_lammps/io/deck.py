@@ -5,6 +5,7 @@ driver executes everything above the ``# ---- run ----`` line and then runs in c
 """
 
 import math
+import re
 from importlib import resources
 from string import Template
 
@@ -243,6 +244,9 @@ def render(model):
     u = model.units
     skin = model.skin
     groups, loads = _load_commands(model)
+    probes = "\n".join([c.command for c in probe_columns(model) + load_columns(model) + thermal_columns(model)
+                        + health_columns(model) if c.command] + thermal_commands(model))
+    sums = _sum_fixes(probes)
     subs = dict(
         version=__version__,
         case_name=model.name,
@@ -264,10 +268,9 @@ def render(model):
         dt=deck_number(model.dt, "time", u),
         groups="\n".join(groups) or "# (none)",
         load_commands="\n".join(loads) or "# (none)",
-        enforce2d="fix             plane all enforce2d" if model.dimension == 2 else "",
         break_commands="\n".join(_break_commands(model)),
-        probe_variables="\n".join([c.command for c in probe_columns(model) + load_columns(model) + thermal_columns(model)
-                                    + health_columns(model) if c.command] + thermal_commands(model)),
+        probe_variables=probes,
+        unseen=f" unseen {' '.join(sums)}" if sums else "",
         impactor_commands=_impactor_commands(model),
         neigh_style=_neigh_style(model),
         series_every=model.series_every,
@@ -287,6 +290,13 @@ def render(model):
     )
     text = resources.files("hlpm_lammps.templates").joinpath("in.lmp").read_text()
     return Template(text).substitute(subs)
+
+
+def _sum_fixes(text):
+    """The IDs of the fix hlpm/sum commands in text: fix integrate (hlpm/nve) may leave the velocities
+    a half kick behind at their steps, since what they sum, a prescribed-velocity load's power, reads
+    no velocity (columns.work_commands)."""
+    return re.findall(r"^fix\s+(\S+)\s+\S+\s+hlpm/sum\b", text, re.M)
 
 
 def dump_extra(model):

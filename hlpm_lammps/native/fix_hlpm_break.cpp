@@ -89,6 +89,8 @@
 #include "input.h"
 #include "variable.h"
 #include "memory.h"
+#include "modify.h"
+#include "output.h"
 #include "neighbor.h"
 #include "update.h"
 
@@ -1046,6 +1048,169 @@ class FixHlpmSum : public Fix {
   }
 };
 
+// fix ID group hlpm/nve [rebuild] [unseen fixID ...]: fix nve's velocity Verlet (per-type masses),
+// the same arithmetic to the last bit, in one pass over the atoms per step instead of two: the
+// step's arrays stream from memory once, which is most of an elastic step's cost past the cache
+// (docs/scaling.md).
+// - The second half kick of step n, v += dt/2 f/m, is put off to the first of step n + 1 (v +=
+//   dt/2 f/m twice, then the drift x += dt v), unless step n is one at which something may read the
+//   velocities: the last step of a run, an output step (thermo, dump or restart: Output::next), or
+//   a step at which some fix's end_of_step runs, other than the fixes named after unseen (whose
+//   end_of_step reads no velocity).  Everything within a step (post_integrate, the force pass,
+//   post_force) sees what it sees under fix nve: x at n + 1 and v at n + 1/2.  A run that stops
+//   before its last step (a time-out) gets the owed half kick in post_run.
+// - In 2D it also does fix enforce2d's work on its group (f_z and v_z zeroed before each kick, z
+//   not drifted), so that a 2D deck needs no enforce2d pass.
+// - rebuild (group all only): the fix makes LAMMPS' decision of neigh_modify every 1 delay 0 check
+//   yes (rebuild the step some atom is more than half the skin from where it was at the last
+//   build) at the same steps, without its pass over x and the positions at that build at every step:
+//   the sum over the drifts since the last build (or since the last exact look) of dt max|v| bounds
+//   every atom's displacement, so LAMMPS' own comparison (Neighbor::check_distance's arithmetic)
+//   runs only at a step where that bound passes half the skin, and then sets the bound to the
+//   largest displacement it found.  The deck turns LAMMPS' own check off but keeps its copy of the
+//   positions: neigh_modify every 1000000000 delay 0 check yes.
+class FixHlpmNve : public Fix {
+ public:
+  FixHlpmNve(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    time_integrate = 1;
+    for (int k = 3; k < narg; ++k) {
+      if (std::strcmp(arg[k], "rebuild") == 0) {
+        rebuild = true;
+        continue;
+      }
+      if (std::strcmp(arg[k], "unseen") != 0 || k + 1 >= narg)
+        error->all(FLERR, "Illegal fix hlpm/nve command: fix ID group hlpm/nve [rebuild] [unseen fixID ...]");
+      while (++k < narg) unseen.emplace_back(arg[k]);
+    }
+    if (rebuild) {
+      if (igroup != 0) error->all(FLERR, "fix hlpm/nve rebuild: the group must be all (every atom that moves)");
+      force_reneighbor = 1;
+      next_reneighbor = -1;
+    }
+  }
+
+  int setmask() override { return INITIAL_INTEGRATE | FINAL_INTEGRATE | POST_RUN; }
+
+  void init() override
+  {
+    reset_dt();
+    flat = domain->dimension == 2;
+    if (atom->rmass_flag) error->all(FLERR, "fix hlpm/nve: per-type masses only (an atom style without rmass)");
+    if (rebuild && domain->box_change && (domain->xperiodic || domain->yperiodic || (!flat && domain->zperiodic)))
+      error->all(FLERR, "fix hlpm/nve rebuild: a periodic box that changes needs LAMMPS' own check (neigh_modify every 1)");
+    if (rebuild && !neighbor->dist_check)
+      error->all(FLERR, "fix hlpm/nve rebuild needs neigh_modify check yes (the positions at the last build)");
+    watched.clear();  // (an unseen ID that names no fix, yet, is no error: it can only cost a pass)
+    for (int i = 0; i < modify->nfix; ++i) {
+      Fix *fix = modify->fix[i];
+      if (fix == this || !(modify->fmask[i] & END_OF_STEP)) continue;
+      if (std::find(unseen.begin(), unseen.end(), fix->id) == unseen.end()) watched.push_back(fix);
+    }
+  }
+
+  void reset_dt() override
+  {
+    dtv = update->dt;
+    dtf = 0.5 * update->dt * force->ftm2v;
+  }
+
+  void initial_integrate(int) override
+  {
+    const double vmax2 = owed ? step<2>() : step<1>();
+    owed = false;
+    if (!rebuild) return;
+    double all;
+    MPI_Allreduce(&vmax2, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (neighbor->lastcall != built) {  // built since the last drift: displacements count from there
+      built = neighbor->lastcall;
+      moved = 0.0;
+    }
+    moved += dtv * std::sqrt(all);
+    if (moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();  // (a margin for the drifts' round-off)
+  }
+
+  void final_integrate() override
+  {
+    if (seen(update->ntimestep)) kick();
+    else owed = true;
+  }
+
+  void post_run() override
+  {
+    if (owed) kick();
+    owed = false;
+  }
+
+ private:
+  double dtv = 0.0, dtf = 0.0;
+  bool flat = false, rebuild = false;
+  bool owed = false;                 // step n's second half kick waits for step n + 1
+  bigint built = -1;                 // neighbor->lastcall at the last drift
+  double moved = 0.0;                // a bound on every atom's displacement since that build
+  std::vector<std::string> unseen;   // fixes whose end_of_step reads no velocity
+  std::vector<Fix *> watched;        // every other fix with an end_of_step
+
+  bool seen(bigint n) const
+  {
+    if (n == update->laststep || n == output->next) return true;
+    for (Fix *fix : watched)
+      if (n % fix->nevery == 0) return true;
+    return false;
+  }
+
+  // KICKS half kicks (1, or 2 with the one owed), then the drift; returns the largest |v|^2
+  template <int KICKS> double step()
+  {
+    double **x = atom->x, **v = atom->v, **f = atom->f, *mass = atom->mass;
+    const int *type = atom->type, *mask = atom->mask, n = atom->nlocal, dims = flat ? 2 : 3;
+    double vmax2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (!(mask[i] & groupbit)) continue;
+      const double dtfm = dtf / mass[type[i]];
+      if (flat) f[i][2] = v[i][2] = 0.0;
+      double vsq = 0.0;
+      for (int d = 0; d < dims; ++d) {
+        for (int k = 0; k < KICKS; ++k) v[i][d] += dtfm * f[i][d];
+        x[i][d] += dtv * v[i][d];
+        vsq += v[i][d] * v[i][d];
+      }
+      vmax2 = std::max(vmax2, vsq);
+    }
+    return vmax2;
+  }
+
+  // LAMMPS' check: a rebuild at this step when some atom is more than skin / 2 from its position
+  // at the last build (the same arithmetic as Neighbor::check_distance); else the bound restarts
+  // from the largest displacement
+  void look()
+  {
+    double **x = atom->x, **xhold = neighbor->get_xhold();
+    const double trigger = 0.25 * neighbor->skin * neighbor->skin;
+    double most = 0.0, all;
+    for (int i = 0; i < atom->nlocal; ++i) {
+      const double dx = x[i][0] - xhold[i][0], dy = x[i][1] - xhold[i][1], dz = x[i][2] - xhold[i][2];
+      most = std::max(most, dx * dx + dy * dy + dz * dz);
+    }
+    MPI_Allreduce(&most, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (all > trigger) next_reneighbor = update->ntimestep;
+    else moved = std::sqrt(all);
+  }
+
+  // fix nve's final_integrate (with enforce2d's zeroing in 2D)
+  void kick()
+  {
+    double **v = atom->v, **f = atom->f, *mass = atom->mass;
+    const int *type = atom->type, *mask = atom->mask, n = atom->nlocal, dims = flat ? 2 : 3;
+    for (int i = 0; i < n; ++i) {
+      if (!(mask[i] & groupbit)) continue;
+      const double dtfm = dtf / mass[type[i]];
+      if (flat) f[i][2] = v[i][2] = 0.0;
+      for (int d = 0; d < dims; ++d) v[i][d] += dtfm * f[i][d];
+    }
+  }
+};
+
 // fix ID group hlpm/conduct Nevery dt mC G1 [G2 ...] [source Q] [convection hA T_gas]
 //     [scale N t1 f1 ... tN fN]: thermal
 // conduction along the bonds (docs/physics.md#thermal-lattice).  At the start of every block of
@@ -1798,6 +1963,11 @@ static void *cosine_angle_creator(void *lmp)
   return (void *) new AngleHlpmCosine((LAMMPS *) lmp);
 }
 
+static void *nve_creator(void *lmp, int argc, char **argv)
+{
+  return (void *) new FixHlpmNve((LAMMPS *) lmp, argc, argv);
+}
+
 static void *sum_creator(void *lmp, int argc, char **argv)
 {
   return (void *) new FixHlpmSum((LAMMPS *) lmp, argc, argv);
@@ -1836,6 +2006,10 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "hlpm/sum";
   p.info = "the sum of a variable over every step, restart-able (hlpm_lammps)";
   p.creator.v2 = (lammpsplugin_factory2 *) &sum_creator;
+  (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
+  p.name = "hlpm/nve";
+  p.info = "fix nve in one pass per step (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &nve_creator;
   (*(lammpsplugin_regfunc) regfunc)(&p, lmp);
 }
 }

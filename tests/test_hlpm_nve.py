@@ -1,0 +1,96 @@
+"""fix hlpm/nve (the plugin's velocity Verlet in one pass per step, which also makes LAMMPS' rebuild
+decisions itself) gives fix nve's runs to the last bit.
+
+Each deck is the one hlpm writes (fix hlpm/nve rebuild, LAMMPS' own distance check off), run with
+plain lmp, then the same deck with LAMMPS' fix nve (and fix enforce2d in 2D) and neigh_modify every
+1 delay 0 check yes.  Both write the same files byte for byte (every dump frame, every series row,
+every broken bond) and rebuild their neighbour lists as often.  A fix print every 7 steps, an
+end_of_step off the output steps, reads a velocity in both: hlpm/nve owes no half kick at a step
+where some fix's end_of_step runs.
+"""
+
+import re
+import subprocess
+
+import pytest
+
+from hlpm_lammps import build_model
+from hlpm_lammps.engines.lammps import write_deck
+from hlpm_lammps.io.lammps_data import write_data
+
+from conftest import BIN, beam, case, hlpm_env, plate, small_fracture
+
+OURS = re.compile(r"^fix +integrate all hlpm/nve rebuild.*$", re.M)
+CHECK = "neigh_modify    every 1000000000 delay 0 check yes"
+PEEK = 'fix             peek all print 7 "PEEK $(vx[3]:%.17g) $(vy[3]:%.17g) $(x[3]:%.17g)"\n'
+FILES = ("series.dat", "broken_bonds.dat", "dump.lammpstrj", "bonds.dump")
+
+
+def _run(folder, ranks):
+    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
+        str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
+    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
+
+
+def _same_run(c, tmp_path, ranks=1):
+    """Run the deck as hlpm writes it and on fix nve; assert the same outputs; return the builds."""
+    m = build_model(c)
+    out = {}
+    for name in ("hlpm_nve", "nve"):
+        d = tmp_path / name
+        d.mkdir()
+        write_data(m, d / "data.lmp")
+        write_deck(m, d)
+        deck = (d / "in.lmp").read_text()
+        assert len(OURS.findall(deck)) == 1 and CHECK in deck and "fix             plane" not in deck
+        if name == "nve":
+            two_d = "dimension       2" in deck
+            deck = OURS.sub("fix             integrate all nve" + ("\nfix             plane all enforce2d" if two_d else ""), deck)
+            deck = deck.replace(CHECK, "neigh_modify    every 1 delay 0 check yes")
+        at = deck.rindex("\nrun ")
+        (d / "in.lmp").write_text(deck[:at + 1] + PEEK + deck[at + 1:])
+        _run(d, ranks)
+        log = (d / "log.lammps").read_text()
+        files = {f: (d / f).read_bytes() for f in FILES if (d / f).exists()}
+        builds = sum(map(int, re.findall(r"^Neighbor list builds = (\d+)", log, re.M)))
+        out[name] = (files, re.findall(r"^PEEK .*$", log, re.M), builds)
+    (files, peeks, builds), (lmp_files, lmp_peeks, lmp_builds) = out["hlpm_nve"], out["nve"]
+    assert sorted(files) == sorted(lmp_files) and "dump.lammpstrj" in files
+    for f in files:
+        assert files[f] == lmp_files[f], f
+    assert len(peeks) >= 10 and peeks == lmp_peeks
+    assert builds == lmp_builds
+    return builds
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_fracture_with_contact_and_velocity_loads(ranks, tmp_path):
+    """The shrunk poisson_fracture_021: contact, two prescribed-velocity loads whose work fix
+    hlpm/sum adds up every step (unseen: their power reads no velocity), ~70 breaks."""
+    assert _same_run(small_fracture("outputs.series_every=20"), tmp_path, ranks) > 3
+
+
+def test_shattering_strip_rebuilds_on_two_ranks(tmp_path):
+    """The strip driven into the wall at 60 m/s with contact on: some ninety rebuilds, each at
+    the step LAMMPS' own check makes it, atoms crossing the ranks' boundary."""
+    c = case("wave_2d_kinematic", "interaction.contact=true", "protocol.n_steps=500", "outputs.series_every=25")
+    assert _same_run(c, tmp_path, ranks=2) > 50
+
+
+def test_beam_under_the_impactor(tmp_path):
+    """2D: the rigid impactor, its wall and supports, the dump frames (every 45 steps) off the series and print steps."""
+    _same_run(beam("impactor.velocity=[0.0, -40.0]", "outputs.series_every=10", "outputs.dump_every=45"), tmp_path)
+
+
+def test_plate_under_the_punch_3d(tmp_path):
+    """3D (no enforce2d's work): the cubic_fd plate under the flat punch at 100 m/s, breaking."""
+    _same_run(plate("impactor.velocity=[0.0, 0.0, -100.0]", "outputs.series_every=10"), tmp_path)
+
+
+def test_burning_wall(tmp_path):
+    """The thermal deck: fix viscous (post_force, reading the half-step velocities) between heat
+    steps, conduction in initial_integrate, burning."""
+    c = case("fire_uncoated", "geometry.bodies.0.size=[0.01, 0.006]", "protocol.duration=20.0",
+             "thermal.relax_steps=50", "outputs.dump_every=500", "outputs.series_every=100")
+    _same_run(c, tmp_path)
