@@ -33,8 +33,10 @@ def _run(folder, ranks):
     assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
 
 
-def _same_run(c, tmp_path, ranks=1):
-    """Run the deck as hlpm writes it and on fix nve; assert the same outputs; return the builds."""
+def _same_run(c, tmp_path, ranks=1, split=None):
+    """Run the deck as hlpm writes it and on fix nve; assert the same outputs; return the builds.
+    split: the run stops after that many steps for write_restart, then goes on with pre no (the
+    driver's checkpoint)."""
     m = build_model(c)
     out = {}
     for name in ("hlpm_nve", "nve"):
@@ -49,7 +51,12 @@ def _same_run(c, tmp_path, ranks=1):
             deck = OURS.sub("fix             integrate all nve" + ("\nfix             plane all enforce2d" if two_d else ""), deck)
             deck = deck.replace(CHECK, "neigh_modify    every 1 delay 0 check yes")
         at = deck.rindex("\nrun ")
-        (d / "in.lmp").write_text(deck[:at + 1] + PEEK + deck[at + 1:])
+        deck = deck[:at + 1] + PEEK + deck[at + 1:]
+        if split:
+            deck = re.sub(r"^run\s+(\d+)$", lambda r: f"run {split}\nwrite_restart cp.restart\nrun {int(r[1]) - split} pre no",
+                          deck, count=1, flags=re.M)
+            assert "write_restart" in deck
+        (d / "in.lmp").write_text(deck)
         _run(d, ranks)
         log = (d / "log.lammps").read_text()
         files = {f: (d / f).read_bytes() for f in FILES if (d / f).exists()}
@@ -69,6 +76,16 @@ def test_fracture_with_contact_and_velocity_loads(ranks, tmp_path):
     """The shrunk poisson_fracture_021: contact, two prescribed-velocity loads whose work fix
     hlpm/sum adds up every step (unseen: their power reads no velocity), ~70 breaks."""
     assert _same_run(small_fracture("outputs.series_every=20"), tmp_path, ranks) > 3
+
+
+@pytest.mark.parametrize("split", [233, 301])
+def test_write_restart_then_pre_no_on_two_ranks(split, tmp_path):
+    """The driver's checkpoint: write_restart (whose exchange may move atoms between ranks without
+    a rebuild) in the middle of the shattering strip's run, then the rest of it with pre no.  (In
+    these runs LAMMPS' check asks for no rebuild at the next step, so the fix's look at the first
+    step of a run, which would see a moved atom as LAMMPS' check does, is not what they test.)"""
+    c = case("wave_2d_kinematic", "interaction.contact=true", "protocol.n_steps=500", "outputs.series_every=25")
+    _same_run(c, tmp_path, ranks=2, split=split)
 
 
 def test_shattering_strip_rebuilds_on_two_ranks(tmp_path):

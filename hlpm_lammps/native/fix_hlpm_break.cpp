@@ -1067,8 +1067,10 @@ class FixHlpmSum : public Fix {
 //   the sum over the drifts since the last build (or since the last exact look) of dt max|v| bounds
 //   every atom's displacement, so LAMMPS' own comparison (Neighbor::check_distance's arithmetic)
 //   runs only at a step where that bound passes half the skin, and then sets the bound to the
-//   largest displacement it found.  The deck turns LAMMPS' own check off but keeps its copy of the
-//   positions: neigh_modify every 1000000000 delay 0 check yes.
+//   largest displacement it found; and at the first step of every run, as a run with pre no after
+//   write_restart needs (its exchange may move atoms between ranks without a build).  The deck turns
+//   LAMMPS' own check off but keeps its copy of the positions: neigh_modify every 1000000000
+//   delay 0 check yes.
 class FixHlpmNve : public Fix {
  public:
   FixHlpmNve(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
@@ -1127,8 +1129,13 @@ class FixHlpmNve : public Fix {
       moved = 0.0;
     }
     moved += dtv * std::sqrt(all);
-    if (moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();  // (a margin for the drifts' round-off)
+    if (first || moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();  // (a margin for the drifts' round-off)
+    first = false;
   }
+
+  // a run's set-up: the first step looks as LAMMPS' check would (a set-up without a build, run
+  // pre no, may follow a command that moved atoms between ranks: write_restart's exchange)
+  void setup(int) override { first = true; }
 
   void final_integrate() override
   {
@@ -1146,6 +1153,7 @@ class FixHlpmNve : public Fix {
   double dtv = 0.0, dtf = 0.0;
   bool flat = false, rebuild = false;
   bool owed = false;                 // step n's second half kick waits for step n + 1
+  bool first = false;                // the first step of a run
   bigint built = -1;                 // neighbor->lastcall at the last drift
   double moved = 0.0;                // a bound on every atom's displacement since that build
   std::vector<std::string> unseen;   // fixes whose end_of_step reads no velocity
