@@ -22,6 +22,8 @@ All of it is engine-neutral: both engines log the exact step of every break.
 
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 
 LINK = 1.5  # r0: broken-bond midpoints closer than this belong to one crack
@@ -172,7 +174,7 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
             taken, mine = set(), []
             for t in sorted(tips, key=lambda t: steps[t]):
                 p = points[t]
-                dist = {k: np.linalg.norm(tracks[k].points[-1] - p) for k in old}
+                dist = {k: math.dist(tracks[k].points[-1], p) for k in old}
                 best = min((k for k in old if k not in taken), default=None, key=dist.get)
                 if best is not None and dist[best] <= reach:
                     taken.add(best)
@@ -197,21 +199,18 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
 def _tip_speeds(tracks):
     """(track, time s, speed m/s) rows, track by track, window by window: the norm of the
     least-squares slope of the tip's positions over FIT consecutive samples, at their mean time.
-    The tracks that share a window (the same samples) are fitted in one polyfit: it fits each
-    column of its right-hand side on its own."""
-    shared = {}  # a window's first time -> [(track, its place in the track)]
-    for k, tr in enumerate(tracks):
-        for a in range(len(tr.times) - FIT + 1):
-            shared.setdefault(tr.times[a], []).append((k, a))
-    points = [np.array(tr.points) for tr in tracks]
-    fits = {}
-    for members in shared.values():
-        k0, a0 = members[0]
-        t = np.array(tracks[k0].times[a0:a0 + FIT])
-        p = np.hstack([points[k][a:a + FIT] for k, a in members])
-        mid = float(np.mean(t))
-        fits.update({ka: (mid, float(np.linalg.norm(v))) for ka, v in zip(members, np.polyfit(t, p, 1)[0].reshape(-1, 3))})
-    return [(k, *fits[k, a]) for k, tr in enumerate(tracks) for a in range(len(tr.times) - FIT + 1)]
+    Every window at once, by the slope's closed form sum (t - t_mean)(p - p_mean) / sum (t - t_mean)^2."""
+    long = [(k, tr) for k, tr in enumerate(tracks) if len(tr.times) >= FIT]
+    if not long:
+        return []
+    window = np.lib.stride_tricks.sliding_window_view
+    t = np.concatenate([window(np.asarray(tr.times), FIT) for _, tr in long])  # (windows, FIT)
+    p = np.concatenate([window(np.asarray(tr.points), FIT, axis=0) for _, tr in long])  # (windows, 3, FIT)
+    mid = t.mean(axis=1)
+    dt = t - mid[:, None]
+    slope = np.einsum("wf,wcf->wc", dt, p - p.mean(axis=2, keepdims=True)) / np.einsum("wf,wf->w", dt, dt)[:, None]
+    track = np.concatenate([np.full(len(tr.times) - FIT + 1, k) for k, tr in long])
+    return list(zip(track.tolist(), mid.tolist(), np.linalg.norm(slope, axis=1).tolist()))
 
 
 def read_tips(group):
@@ -256,4 +255,4 @@ def tip_plot(path, tips, c_r, title):
     if tips.tracks:
         a.legend(fontsize=7, ncol=2)
     b.legend(fontsize=7)
-    save(fig, path)
+    save(fig, path, margins=(0.75, 0.5, 0.15, 0.3))  # the tick labels, axis labels and title fit

@@ -21,15 +21,22 @@ def _plt():
     return plt
 
 
-def save(fig, path):
-    """Lay the figure out (tight_layout), write it to path and close it.  tight_layout leaves the
-    figure a placeholder layout engine, for which savefig would draw the figure once more before
-    printing it, to no effect on the picture: it is dropped first."""
+def save(fig, path, margins=None):
+    """Lay the figure out, write it to path (PNG, zlib level 1: a third of level 6's time for
+    files ~1.3 times larger) and close it.  margins: (left, bottom, right, top) in inches around
+    the subplot grid, for a figure whose labels are known to fit them (no text measured); else
+    tight_layout, which leaves the figure a placeholder layout engine, for which savefig would
+    draw the figure once more to no effect on the picture: it is dropped first."""
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
-    fig.set_layout_engine(None)
-    fig.savefig(path)
+    if margins:
+        w, h = fig.get_size_inches()
+        left, bottom, right, top = margins
+        fig.subplots_adjust(left=left / w, bottom=bottom / h, right=1 - right / w, top=1 - top / h)
+    else:
+        fig.tight_layout()
+        fig.set_layout_engine(None)
+    fig.savefig(path, pil_kwargs={"compress_level": 1})
     plt.close(fig)
 
 
