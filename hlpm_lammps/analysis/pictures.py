@@ -6,7 +6,6 @@ Drawn from the run directory's files into a folder of the report's, so the run s
 :func:`save` ends every figure of the analysis and the report.
 """
 
-
 from ..io.dump import first_frame, last_frame, read_series
 from ..loads import FACE_AXIS
 
