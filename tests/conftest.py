@@ -1,6 +1,7 @@
 """Shared helpers: the shipped cases, small variants of them, and the environment's executables."""
 
 import os
+import subprocess
 import sys
 from importlib import resources
 from pathlib import Path
@@ -33,6 +34,25 @@ def hlpm_env():
 @pytest.fixture
 def env():
     return hlpm_env()
+
+
+def deck_folder(m, d):
+    """Folder d (made here) with the model's data.lmp and in.lmp; returns the deck's text."""
+    from hlpm_lammps.engines.lammps import write_deck
+    from hlpm_lammps.io.lammps_data import write_data
+
+    d.mkdir()
+    write_data(m, d / "data.lmp")
+    write_deck(m, d)
+    return (d / "in.lmp").read_text()
+
+
+def run_lmp(folder, ranks=1):
+    """Plain lmp on folder/in.lmp (under mpiexec with ranks > 1), its log in folder/log.lammps."""
+    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
+        str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
+    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
 
 
 def perturbed(m, scale=0.01, seed=7):

@@ -8,24 +8,14 @@ list after a removal differs, so the force sums differ in their last bits.
 """
 
 import re
-import subprocess
 
 import numpy as np
 import pytest
 
 from hlpm_lammps import build_model
-from hlpm_lammps.engines.lammps import write_deck
 from hlpm_lammps.io.dump import read_series
-from hlpm_lammps.io.lammps_data import write_data
 
-from conftest import BIN, beam, case, hlpm_env, plate, small_fracture
-
-
-def _run(folder, ranks=1):
-    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
-        str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
-    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=300)
-    assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
+from conftest import beam, case, deck_folder, plate, run_lmp, small_fracture
 
 
 def _both(c, tmp_path, ranks=1):
@@ -34,15 +24,12 @@ def _both(c, tmp_path, ranks=1):
     out = {}
     for name in ("fused", "harmonic"):
         d = tmp_path / name
-        d.mkdir()
-        write_data(m, d / "data.lmp")
-        write_deck(m, d)
-        deck = (d / "in.lmp").read_text()
+        deck = deck_folder(m, d)
         assert "bond_style      hlpm/harmonic" in deck
         if name == "harmonic":
             deck = deck.replace("bond_style      hlpm/harmonic", "bond_style      harmonic")
         (d / "in.lmp").write_text(deck + 'print "ANGLES $(f_brk[4]) CLIPPED $(f_brk[7])"\n')
-        _run(d, ranks)
+        run_lmp(d, ranks)
         rows = np.loadtxt(d / "broken_bonds.dat", ndmin=2)
         log = (d / "log.lammps").read_text()
         counts = re.findall(r"^ANGLES (\S+) CLIPPED (\S+)$", log, re.M)[-1]

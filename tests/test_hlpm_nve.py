@@ -10,27 +10,17 @@ where some fix's end_of_step runs.
 """
 
 import re
-import subprocess
 
 import pytest
 
 from hlpm_lammps import build_model
-from hlpm_lammps.engines.lammps import write_deck
-from hlpm_lammps.io.lammps_data import write_data
 
-from conftest import BIN, beam, case, hlpm_env, plate, small_fracture
+from conftest import beam, case, deck_folder, plate, run_lmp, small_fracture
 
 OURS = re.compile(r"^fix +integrate all hlpm/nve rebuild.*$", re.M)
 CHECK = "neigh_modify    every 1000000000 delay 0 check yes"
 PEEK = 'fix             peek all print 7 "PEEK $(vx[3]:%.17g) $(vy[3]:%.17g) $(x[3]:%.17g)"\n'
 FILES = ("series.dat", "broken_bonds.dat", "dump.lammpstrj", "bonds.dump")
-
-
-def _run(folder, ranks):
-    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
-        str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
-    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=300)
-    assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
 
 
 def _same_run(c, tmp_path, ranks=1, split=None):
@@ -41,10 +31,7 @@ def _same_run(c, tmp_path, ranks=1, split=None):
     out = {}
     for name in ("hlpm_nve", "nve"):
         d = tmp_path / name
-        d.mkdir()
-        write_data(m, d / "data.lmp")
-        write_deck(m, d)
-        deck = (d / "in.lmp").read_text()
+        deck = deck_folder(m, d)
         assert len(OURS.findall(deck)) == 1 and CHECK in deck and "fix             plane" not in deck
         if name == "nve":
             two_d = "dimension       2" in deck
@@ -57,7 +44,7 @@ def _same_run(c, tmp_path, ranks=1, split=None):
                           deck, count=1, flags=re.M)
             assert "write_restart" in deck
         (d / "in.lmp").write_text(deck)
-        _run(d, ranks)
+        run_lmp(d, ranks)
         log = (d / "log.lammps").read_text()
         files = {f: (d / f).read_bytes() for f in FILES if (d / f).exists()}
         builds = sum(map(int, re.findall(r"^Neighbor list builds = (\d+)", log, re.M)))
