@@ -91,7 +91,7 @@ def save_field(fig, ax, scatter, title, label, path):
     ax.set_ylabel("y (m)")
     ax.set_title(title)
     fig.colorbar(scatter, ax=ax, label=label, shrink=0.8)
-    save(fig, path, margins=(0.85, 0.55, 0.1, 0.35))  # metres to 3 digits, the colour bar's label inside
+    save(fig, path, margins=(1.0, 0.55, 0.1, 0.35))  # tick labels such as -0.0100 m; the colour bar's label inside
 
 
 def fracture_image(path, frame, title, r0, lines=()):
