@@ -23,10 +23,10 @@ PEEK = 'fix             peek all print 7 "PEEK $(vx[3]:%.17g) $(vy[3]:%.17g) $(x
 FILES = ("series.dat", "broken_bonds.dat", "dump.lammpstrj", "bonds.dump")
 
 
-def _same_run(c, tmp_path, ranks=1, split=None):
+def _same_run(c, tmp_path, ranks=1, split=None, between="write_restart cp.restart"):
     """Run the deck as hlpm writes it and on fix nve; assert the same outputs; return the builds.
-    split: the run stops after that many steps for write_restart, then goes on with pre no (the
-    driver's checkpoint)."""
+    split: the run stops after that many steps for the commands between (by default write_restart,
+    the driver's checkpoint), then goes on with pre no."""
     m = build_model(c)
     out = {}
     for name in ("hlpm_nve", "nve"):
@@ -40,9 +40,9 @@ def _same_run(c, tmp_path, ranks=1, split=None):
         at = deck.rindex("\nrun ")
         deck = deck[:at + 1] + PEEK + deck[at + 1:]
         if split:
-            deck = re.sub(r"^run\s+(\d+)$", lambda r: f"run {split}\nwrite_restart cp.restart\nrun {int(r[1]) - split} pre no",
+            deck = re.sub(r"^run\s+(\d+)$", lambda r: f"run {split}\n{between}\nrun {int(r[1]) - split} pre no",
                           deck, count=1, flags=re.M)
-            assert "write_restart" in deck
+            assert between in deck
         (d / "in.lmp").write_text(deck)
         run_lmp(d, ranks)
         log = (d / "log.lammps").read_text()
@@ -69,10 +69,20 @@ def test_fracture_with_contact_and_velocity_loads(ranks, tmp_path):
 def test_write_restart_then_pre_no_on_two_ranks(split, tmp_path):
     """The driver's checkpoint: write_restart (whose exchange may move atoms between ranks without
     a rebuild) in the middle of the shattering strip's run, then the rest of it with pre no.  (In
-    these runs LAMMPS' check asks for no rebuild at the next step, so the fix's look at the first
-    step of a run, which would see a moved atom as LAMMPS' check does, is not what they test.)"""
+    these runs LAMMPS' check asks for no rebuild at the next step; test_atom_moved_between_runs
+    has one.)"""
     c = case("wave_2d_kinematic", "interaction.contact=true", "protocol.n_steps=500", "outputs.series_every=25")
     _same_run(c, tmp_path, ranks=2, split=split)
+
+
+def test_atom_moved_between_runs(tmp_path):
+    """run pre no skips the set-up: an atom moved by 0.8 skin between two runs must get the rebuild
+    at the next step that LAMMPS' own check gives it (fix hlpm/nve looks at the first step of
+    every run)."""
+    c = small_fracture("outputs.series_every=20")
+    skin = build_model(c).skin
+    move = f"variable        xm equal x[5]+{0.8 * skin!r}\nset             atom 5 x ${{xm}}"
+    assert _same_run(c, tmp_path, split=200, between=move) > 3
 
 
 def test_shattering_strip_rebuilds_on_two_ranks(tmp_path):

@@ -100,6 +100,7 @@
 #include <array>
 #include <limits>
 #include <set>
+#include <cfloat>
 #include <cmath>
 #include <cstdlib>
 #include <cstdint>
@@ -1067,10 +1068,12 @@ class FixHlpmSum : public Fix {
 //   the sum over the drifts since the last build (or since the last exact look) of dt max|v| bounds
 //   every atom's displacement, so LAMMPS' own comparison (Neighbor::check_distance's arithmetic)
 //   runs only at a step where that bound passes half the skin, and then sets the bound to the
-//   largest displacement it found; and at the first step of every run, as a run with pre no after
-//   write_restart needs (its exchange may move atoms between ranks without a build).  The deck turns
+//   largest displacement it found; and at the first step of every run (run pre no skips the
+//   set-up: atoms moved between runs, by set or by write_restart's exchange, are seen there as
+//   LAMMPS' check sees them).  Each drift adds DBL_EPSILON times the box's largest coordinate (plus
+//   the skin) to the bound, the most its round-off can move an atom beyond dt |v|.  The deck turns
 //   LAMMPS' own check off but keeps its copy of the positions: neigh_modify every 1000000000
-//   delay 0 check yes.
+//   delay 0 check yes.  Nothing else may move atoms (no other time-integrating fix).
 class FixHlpmNve : public Fix {
  public:
   FixHlpmNve(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
@@ -1103,6 +1106,12 @@ class FixHlpmNve : public Fix {
       error->all(FLERR, "fix hlpm/nve rebuild: a periodic box that changes needs LAMMPS' own check (neigh_modify every 1)");
     if (rebuild && !neighbor->dist_check)
       error->all(FLERR, "fix hlpm/nve rebuild needs neigh_modify check yes (the positions at the last build)");
+    if (rebuild && neighbor->includegroup)
+      error->all(FLERR, "fix hlpm/nve rebuild: no neigh_modify include (its check covers the group's atoms only)");
+    for (int i = 0; rebuild && i < modify->nfix; ++i)
+      if (modify->fix[i] != this && modify->fix[i]->time_integrate)
+        error->all(FLERR, "fix hlpm/nve rebuild: fix {} moves atoms too, which the bound on the drift does not see",
+                   modify->fix[i]->id);
     watched.clear();  // (an unseen ID that names no fix, yet, is no error: it can only cost a pass)
     for (int i = 0; i < modify->nfix; ++i) {
       Fix *fix = modify->fix[i];
@@ -1128,14 +1137,11 @@ class FixHlpmNve : public Fix {
       built = neighbor->lastcall;
       moved = 0.0;
     }
-    moved += dtv * std::sqrt(all);
-    if (first || moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();  // (a margin for the drifts' round-off)
-    first = false;
+    double far = neighbor->skin;  // the largest |coordinate| an atom can have (the box, plus the skin)
+    for (int d = 0; d < 3; ++d) far = std::max(far, std::max(std::fabs(domain->boxlo[d]), std::fabs(domain->boxhi[d])) + neighbor->skin);
+    moved += dtv * std::sqrt(all) + DBL_EPSILON * far;
+    if (update->ntimestep == update->firststep + 1 || moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();
   }
-
-  // a run's set-up: the first step looks as LAMMPS' check would (a set-up without a build, run
-  // pre no, may follow a command that moved atoms between ranks: write_restart's exchange)
-  void setup(int) override { first = true; }
 
   void final_integrate() override
   {
@@ -1153,7 +1159,6 @@ class FixHlpmNve : public Fix {
   double dtv = 0.0, dtf = 0.0;
   bool flat = false, rebuild = false;
   bool owed = false;                 // step n's second half kick waits for step n + 1
-  bool first = false;                // the first step of a run
   bigint built = -1;                 // neighbor->lastcall at the last drift
   double moved = 0.0;                // a bound on every atom's displacement since that build
   std::vector<std::string> unseen;   // fixes whose end_of_step reads no velocity
