@@ -175,12 +175,13 @@ def analysis_ratios(work, names):
 
 def angles_ratio(work, n, steps):
     """Throughput of alpha_beta over alpha's on one plate, with each angular form (harmonic: the
-    paper's; cosine: interaction.angle_form = 'cosine')."""
+    paper's; cosine: interaction.angle_form = 'cosine'); each loop the best of two runs, as the
+    sizes' (the machine is shared)."""
     loops = {}
     for name, law, nu, extra in (("alpha", "alpha", 1 / 3, ()), ("harmonic", "alpha_beta", 0.21, ()),
                                  ("cosine", "alpha_beta", 0.21, ("interaction.angle_form='cosine'",))):
         model, d = deck_of(work, f"law_{name}", plate_case(n, steps, law, nu, extra))
-        loops[name] = lmp(d)[0] / (model.n_particles * steps)
+        loops[name] = min(lmp(d)[0] for _ in range(2)) / (model.n_particles * steps)
     out = {form: loops["alpha"] / loops[form] for form in ("harmonic", "cosine")}
     log(f"alpha_beta over alpha (throughput): harmonic angles {out['harmonic']:.3f}, cosine angles {out['cosine']:.3f}")
     return out
