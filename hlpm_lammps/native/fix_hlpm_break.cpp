@@ -1136,10 +1136,11 @@ class FixHlpmNve : public Fix {
     if (neighbor->lastcall != built) {  // built since the last drift: displacements count from there
       built = neighbor->lastcall;
       moved = 0.0;
+      double far = neighbor->skin;  // the largest |coordinate| an atom can reach (the box, reset at a build, plus the skin)
+      for (int d = 0; d < 3; ++d) far = std::max(far, std::max(std::fabs(domain->boxlo[d]), std::fabs(domain->boxhi[d])) + neighbor->skin);
+      slop = DBL_EPSILON * far;
     }
-    double far = neighbor->skin;  // the largest |coordinate| an atom can have (the box, plus the skin)
-    for (int d = 0; d < 3; ++d) far = std::max(far, std::max(std::fabs(domain->boxlo[d]), std::fabs(domain->boxhi[d])) + neighbor->skin);
-    moved += dtv * std::sqrt(all) + DBL_EPSILON * far;
+    moved += dtv * std::sqrt(all) + slop;
     if (update->ntimestep == update->firststep + 1 || moved > 0.5 * neighbor->skin * (1.0 - 1e-9)) look();
   }
 
@@ -1161,6 +1162,7 @@ class FixHlpmNve : public Fix {
   bool owed = false;                 // step n's second half kick waits for step n + 1
   bigint built = -1;                 // neighbor->lastcall at the last drift
   double moved = 0.0;                // a bound on every atom's displacement since that build
+  double slop = 0.0;                 // the most a drift's round-off adds beyond dt |v|, for that build's box
   std::vector<std::string> unseen;   // fixes whose end_of_step reads no velocity
   std::vector<Fix *> watched;        // every other fix with an end_of_step
 
