@@ -47,11 +47,11 @@ def deck_folder(m, d):
     return (d / "in.lmp").read_text()
 
 
-def run_lmp(folder, ranks=1):
+def run_lmp(folder, ranks=1, timeout=300):
     """Plain lmp on folder/in.lmp (under mpiexec with ranks > 1), its log in folder/log.lammps."""
     cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
         str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
-    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=300)
+    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=timeout)
     assert done.returncode == 0, (done.stdout + done.stderr + (folder / "log.lammps").read_text())[-3000:]
 
 

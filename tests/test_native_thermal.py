@@ -5,7 +5,6 @@ hlpm/break's check on the mechanical stretch under hlpm/thermal, and its burn / 
 (serial and on 2 ranks)."""
 
 import math
-import subprocess
 
 import numpy as np
 import pytest
@@ -55,15 +54,12 @@ comm_modify cutoff {3 * R0!r}
 def _run(folder, deck, ranks=1):
     """The deck run by the environment's lmp (under mpiexec with ranks > 1) in folder, the plugin
     beside it."""
-    from conftest import BIN, hlpm_env
+    from conftest import run_lmp
     from hlpm_lammps.native import copy_plugin
 
     copy_plugin(folder)
     (folder / "in.lmp").write_text(deck)
-    cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
-        str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.lammps"]
-    done = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=hlpm_env(), timeout=60)
-    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    run_lmp(folder, ranks, timeout=60)
 
 
 def _dump(name, columns):

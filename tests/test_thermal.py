@@ -243,9 +243,7 @@ class _Pulse:
     def lammps(self, folder, edit=lambda deck: deck, ranks=1):
         """Temperatures (K, by id) after the steps of the deck (passed through ``edit`` first),
         run by the environment's lmp (under mpiexec with ranks > 1)."""
-        import subprocess
-
-        from conftest import BIN, hlpm_env
+        from conftest import run_lmp
         from hlpm_lammps.io.lammps_data import write_data
         from hlpm_lammps.native import copy_plugin
 
@@ -262,9 +260,7 @@ set atom {self.centre + 1} d_T 1.0
 run {self.STEPS}
 write_dump all custom T.dump id d_T modify sort id format float %.17g
 """))
-        cmd = ([str(BIN / "mpiexec"), "-n", str(ranks)] if ranks > 1 else []) + [
-            str(BIN / "lmp"), "-in", "in.lmp", "-log", "none", "-screen", "none"]
-        subprocess.run(cmd, cwd=folder, check=True, env=hlpm_env())
+        run_lmp(folder, ranks)
         rows = np.loadtxt(folder / "T.dump", skiprows=9)
         T = np.empty(self.n)
         T[rows[:, 0].astype(int) - 1] = rows[:, 1]
