@@ -19,7 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from scaling import DUMP_EVERY, WORK_ATOM_STEPS, deck_of, lmp, log, plate_case
+from scaling import DUMP_EVERY, WORK_ATOM_STEPS, deck_of, lmp, log, no_step0_frame, plate_case
 
 OURS = re.compile(r"^fix +integrate all hlpm/nve rebuild.*$", re.M)
 CHECK = "neigh_modify    every 1000000000 delay 0 check yes"
@@ -28,8 +28,7 @@ EVERY_STEP = "neigh_modify    every 1 delay 0 check yes"
 
 def variants(deck):
     """{way: deck text} (each with one dump frame per DUMP_EVERY steps and none at step 0)."""
-    at = deck.rindex("\nrun ")
-    deck = deck[:at] + "\ndump_modify     traj delay 1\ndump_modify     bonds delay 1" + deck[at:]
+    deck = no_step0_frame(deck)
     if not (OURS.search(deck) and CHECK in deck):
         sys.exit("the deck has no fix hlpm/nve rebuild line: this benchmark is out of date")
     return {"lammps": OURS.sub("fix             integrate all nve\nfix             plane all enforce2d", deck).replace(CHECK, EVERY_STEP),

@@ -105,14 +105,19 @@ def copy_bandwidth(nbytes):
     return 2 * a.nbytes / best / 1e9
 
 
+def no_step0_frame(deck):
+    """The deck with its dumps' step-0 frame left out (dump_modify delay): steps / DUMP_EVERY frames
+    at every size."""
+    at = deck.rindex("\nrun ")
+    return deck[:at] + "\ndump_modify     traj delay 1\ndump_modify     bonds delay 1" + deck[at:]
+
+
 def sizes_2d(work, sizes):
     rows = []
     for n in sizes:
         steps = int(min(20000, max(DUMP_EVERY, WORK_ATOM_STEPS / n)) // DUMP_EVERY * DUMP_EVERY)
         model, d = deck_of(work, f"plate_{n}", plate_case(n, steps, extra=(f"outputs.dump_every={DUMP_EVERY}",)))
-        deck = (d / "in.lmp").read_text()
-        at = deck.rindex("\nrun ")  # no frame at step 0: steps / DUMP_EVERY frames at every size
-        (d / "in.lmp").write_text(deck[:at] + "\ndump_modify     traj delay 1\ndump_modify     bonds delay 1" + deck[at:])
+        (d / "in.lmp").write_text(no_step0_frame((d / "in.lmp").read_text()))
         loop, mb = min(lmp(d) for _ in range(2))
         per = loop / (model.n_particles * steps)
         rows.append({"particles": model.n_particles, "steps": steps, "loop_s": loop, "s_per_atom_step": per,
