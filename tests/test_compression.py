@@ -122,7 +122,7 @@ def test_angle_limits_identical_on_both_engines(tmp_path):
     """Angular terms leave when their angle leaves [57, 63] degrees (the strip driven at 60 m/s
     with alpha-beta springs): the same angles survive on both engines, fewer than the ones whose
     bonds survive, and every surviving one was in its range at the end.  16 rows: the 15-row strip
-    has particles on its mirror line whose mirror-image bonds tie to round-off (README), and with
+    has particles on its mirror line whose mirror-image bonds tie to round-off (docs/cases.md#wave-propagation), and with
     the angle limits on, the engines' picks among such ties part after ~420 steps."""
     m = model("wave_2d_kinematic", "interaction.law='alpha_beta'", "material.nu=0.21",
               "interaction.angle_limits=[57.0, 63.0]", "geometry.bodies.0.size=[0.127, 0.012991]")

@@ -19,7 +19,7 @@ from conftest import BIN, case, hlpm_env, model
 
 K_BOND, R0, EPS = 2.6e6, 1e-3, 0.02
 Q = ("interaction.law='quartic'",)
-STRIP16 = "geometry.bodies.0.size=[0.127, 0.012991]"  # 16 rows: no mirror-line ties (README)
+STRIP16 = "geometry.bodies.0.size=[0.127, 0.012991]"  # 16 rows: no mirror-line ties (docs/cases.md#wave-propagation)
 
 
 def test_quartic_mapping():
