@@ -21,6 +21,7 @@ from .columns import broken_column, health_columns, impactor_columns, load_colum
 from .columns import thermal_columns
 from .columns import thermal_commands
 from . import thermal_deck
+from .groups import group_commands
 
 RUN_MARKER = "# ---- run ----"
 
@@ -29,22 +30,6 @@ UNBREAKABLE_REACH = 1.5  # an unbreakable bond's reach in units of its r0, for t
 COMM_FACTOR = 2.2  # ghost cut-off over the longest bond reach (kept from fix bond/break, which needed 1-3 neighbours)
 NSQ_MAX_PARTICLES = 2000  # models with rigid bodies below this size use neighbor nsq, above it multi
 DPD_SEED = 4928459  # dpd/ext/tstat's seed: irrelevant at T = 0 (no noise), fixed for reproducible decks
-
-
-def id_ranges(index):
-    """LAMMPS id tokens for 0-based indices: contiguous runs as 'a:b' (ids are index + 1)."""
-    ids = np.unique(np.asarray(index)) + 1
-    if ids.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(ids) != 1)
-    starts = np.concatenate([[ids[0]], ids[breaks + 1]])
-    ends = np.concatenate([ids[breaks], [ids[-1]]])
-    return [f"{a}" if a == b else f"{a}:{b}" for a, b in zip(starts.tolist(), ends.tolist())]
-
-
-def group_commands(name, index, per_line=40):
-    tokens = id_ranges(index)
-    return [f"group           {name} id {' '.join(tokens[i:i + per_line])}" for i in range(0, len(tokens), per_line)]
 
 
 def no_slip(model):

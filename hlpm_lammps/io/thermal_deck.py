@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .groups import group_commands
+
 ATOMS_FILE = "thermal_atoms.txt"
 PROPERTIES = ("T", "mC", "Q", "hA", "hAx", "Tb")  # K, J/K, W, W/K, W/K, K
 START = "# start value"  # marks the lines a resumed run skips
@@ -57,8 +59,6 @@ def commands(model):
     constraints) and the heat step (fix hlpm/conduct at the start of every relax_steps steps)."""
     if model.thermal is None:
         return ""
-    from .deck import group_commands
-
     th = model.thermal
     lines = ["# ---- thermal: start values, relaxation damping, heat steps (docs/physics.md#thermal-lattice) ----",
              f"variable        tha atomfile {ATOMS_FILE}  {START}"]
