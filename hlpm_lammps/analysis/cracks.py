@@ -45,6 +45,14 @@ def rayleigh_speed(E, nu, rho, plane_stress):
     return float(c_l), float(c_t), float(brentq(f, 0.5, 1.0 - 1e-12) * c_t)
 
 
+def material_speeds(case, info):
+    """(c_L, c_T, c_R) m/s of the case's material (case.toml as a dict, model.json): plane stress
+    for a 2D lattice unless lattice.plane = "strain", else the 3D (plane strain) speeds."""
+    mat = case["material"]
+    stress = info["dimension"] == 2 and case.get("lattice", {}).get("plane", "stress") == "stress"
+    return rayleigh_speed(mat["E"], mat["nu"], mat["rho"], stress)
+
+
 @dataclass
 class Track:
     """One branch's tip: sample times (s) and positions (m); parent: the track it split from."""
@@ -229,12 +237,9 @@ def read_tips(group):
 def tip_plot(path, tips, c_r, title):
     """PNG: each track's distance from its first sample and its fitted speed against time, with
     the Rayleigh speed and the branching events."""
-    import matplotlib
+    from .figures import pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .pictures import save
+    plt = pyplot()
 
     fig, (a, b) = plt.subplots(2, 1, figsize=(7, 6), dpi=120, sharex=True)
     for k, tr in enumerate(tips.tracks):

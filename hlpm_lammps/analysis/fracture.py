@@ -70,11 +70,9 @@ def _longest_run(coords, width):
 
 def field_axes(x, y, r0):
     """(figure, axes, marker size) of a particle-field picture sized to the body."""
-    import matplotlib
+    from .figures import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     w = np.ptp(x) or r0
     h = np.ptp(y) or r0
     fig, ax = plt.subplots(figsize=(8, max(2.0, min(12.0, 8 * h / w))), dpi=120)
@@ -84,7 +82,7 @@ def field_axes(x, y, r0):
 
 def save_field(fig, ax, scatter, title, label, path):
     """Axes labels, title and colour bar of a field picture; written to path."""
-    from .pictures import save
+    from .figures import save
 
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")

@@ -159,12 +159,9 @@ EXPERIMENT = {
 def impact_plots(rundir, series, info, case_name, m):
     """load_time.png and load_deflection.png, with the experiment's peak drawn in (m: the run's
     impact_metrics)."""
-    import matplotlib
+    from .figures import pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .pictures import save
+    plt = pyplot()
 
     if m["contact_time_s"] is None:
         return

@@ -1,41 +1,14 @@
-"""The pictures hlpm report draws for every run, whatever the case asked for: the fracture-density
-field (and a spall run's spall plane), the energy terms against time, a fracture run's crack-tip
-history, an impact run's load curves.
+"""Which pictures a run gets, in one place (:func:`draw`), and the pictures of their own here: the
+energy terms against time, a spall run's spall plane, the crack tips from results.h5.
 
-Drawn from the run directory's files into a folder of the report's, so the run stays as it was.
-:func:`save` ends every figure of the analysis and the report.
+``hlpm analyse`` draws the pictures its case asks for into the run directory (outputs.images);
+``hlpm report`` draws every picture the run supports, whatever its case set, into a folder of the
+report's, so the run stays as it was.  Saving and layout are :mod:`.figures`' (a leaf).
 """
 
 from ..io.dump import first_frame, last_frame, read_series
 from ..loads import FACE_AXIS
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save(fig, path, margins=None):
-    """Lay the figure out, write it to path (PNG, zlib level 1: a third of level 6's time for
-    files ~1.3 times larger) and close it.  margins: (left, bottom, right, top) in inches around
-    the subplot grid, for a figure whose labels are known to fit them (no text measured); else
-    tight_layout, which leaves the figure a placeholder layout engine, for which savefig would
-    draw the figure once more to no effect on the picture: it is dropped first."""
-    import matplotlib.pyplot as plt
-
-    if margins:
-        w, h = fig.get_size_inches()
-        left, bottom, right, top = margins
-        fig.subplots_adjust(left=left / w, bottom=bottom / h, right=1 - right / w, top=1 - top / h)
-    else:
-        fig.tight_layout()
-        fig.set_layout_engine(None)
-    fig.savefig(path, pil_kwargs={"compress_level": 1})
-    plt.close(fig)
+from .figures import pyplot, save, when
 
 
 def energy_plot(path, rundir, title):
@@ -46,7 +19,7 @@ def energy_plot(path, rundir, title):
         g = h5["series"]
         t, ke, pe = g["time_s"][:], g["kinetic_J"][:], g["potential_J"][:]
         rel, work = g["released_by_breaks_J"][:], g["work_of_loads_J"][:]
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4), dpi=120)
     for y, label in ((ke, "kinetic"), (pe, "potential"), (rel, "released by breaks"), (work, "work of the loads"),
                      (ke + pe + rel - work, "balance KE + PE + R - W")):
@@ -69,29 +42,41 @@ def _spall_line(rundir, info, case, depth):
     return axis, rear - side * depth, f"spall plane, {depth * 1e3:.3g} mm from the rear face"
 
 
-def _tips_plot(path, rundir, info, case, title):
-    """The crack-tip history (cracks.tip_plot) from the tracks results.h5 keeps."""
+def _stored_tips(rundir):
+    """The crack tips (cracks.CrackTips) results.h5 keeps."""
     import h5py
 
-    from .cracks import read_tips, tip_plot
-    from .run import material_speeds
+    from .cracks import read_tips
 
     with h5py.File(rundir / "results.h5") as h5:
-        tips = read_tips(h5["cracks"])
-    tip_plot(path, tips, material_speeds(case, info)[2], title)
+        return read_tips(h5["cracks"])
 
 
-def draw(rundir, out, summary, info, case):
-    """Every picture the run supports, into folder out; returns their paths."""
-    from .fracture import fracture_image
-    from .impact import impact_plots
-    from .run import when
+def draw(rundir, out, summary, info, case, *, asked=False, series=None, frame=None, tips=None):
+    """The pictures the run gets, drawn into folder out; returns their paths.  The one place that
+    decides which:
 
+    - ``asked=False`` (``hlpm report``): every picture the run supports, whatever its case set:
+      the fracture-density field of a breaking run (a spall run's spall plane across it), a
+      thermal run's temperature field and radial profile, the energy terms (energy.png), the crack
+      tips when the run has the fracture metrics, an impact run's load curves once it touched.
+    - ``asked=True`` (``hlpm analyse``, into the run directory): nothing unless the case's
+      ``outputs.images`` is on; then the same but the energy terms, a fracture-density field
+      whether or not bonds could break, and no spall plane.
+
+    summary: the run's summary dict (its metrics decide); info: model.json; case: case.toml as a
+    dict.  series (series.dat's columns), frame (the last dump frame, (step, box, columns)) and
+    tips (cracks.CrackTips): what the caller holds already; read from the run's files when None."""
+    if asked and not case.get("outputs", {}).get("images"):
+        return []
     out.mkdir(parents=True, exist_ok=True)
-    name, r0, paths = summary["case"], info["r0_m"], []
-    frame = last_frame(rundir / "dump.lammpstrj")
-    if frame is not None and info.get("breaking"):
-        depth = summary["metrics"].get("spall_depth_m")
+    name, r0, m, paths = summary["case"], info["r0_m"], summary["metrics"], []
+    frame = frame if frame is not None else last_frame(rundir / "dump.lammpstrj")
+    h5 = (rundir / "results.h5").exists()
+    if frame is not None and (asked or info.get("breaking")):
+        from .fracture import fracture_image
+
+        depth = None if asked else m.get("spall_depth_m")
         lines = [_spall_line(rundir, info, case, depth)] if depth is not None else []
         paths.append(out / "fracture_density.png")
         fracture_image(paths[-1], frame, f"{name}: fracture density {when(frame[0], info)}", r0, lines)
@@ -99,13 +84,18 @@ def draw(rundir, out, summary, info, case):
         from .thermal import thermal_images
 
         paths += thermal_images(rundir, out, info, frame)
-    if (rundir / "results.h5").exists():
+    if not asked and h5:
         paths.append(out / "energy.png")
         energy_plot(paths[-1], rundir, f"{name}: energy balance")
-    if "max_crack_tip_speed_m_s" in summary["metrics"] and (rundir / "results.h5").exists():
+    if "max_crack_tip_speed_m_s" in m and (tips is not None or h5):
+        from .cracks import material_speeds, tip_plot
+
         paths.append(out / "crack_tips.png")
-        _tips_plot(paths[-1], rundir, info, case, f"{name}: crack tips")
-    if info.get("impactor") and summary["metrics"].get("contact_time_s") is not None:
-        impact_plots(out, read_series(rundir / "series.dat"), info, name, summary["metrics"])
+        tips = tips if tips is not None else _stored_tips(rundir)
+        tip_plot(paths[-1], tips, material_speeds(case, info)[2], f"{name}: crack tips")
+    if info.get("impactor") and m.get("contact_time_s") is not None:
+        from .impact import impact_plots
+
+        impact_plots(out, series if series is not None else read_series(rundir / "series.dat"), info, name, m)
         paths += [out / "load_time.png", out / "load_deflection.png"]
     return [p for p in paths if p.exists()]

@@ -145,12 +145,9 @@ def _thermal_rows(m, case):
 
 
 def composite(paths, out, titles):
-    import matplotlib
+    from .figures import pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .pictures import save
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, len(paths), figsize=(5 * len(paths), 5), dpi=120)
     for ax, p, t in zip(np.atleast_1d(axes), paths, titles):

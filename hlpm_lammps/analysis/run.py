@@ -2,7 +2,8 @@
 
 Works the same on a run made by ``lmp -in in.lmp`` outside Python (``hlpm analyse DIR``).  The
 energy bookkeeping is :mod:`.energy`'s, the HDF5 layout :mod:`.results_h5`'s, the broken-bond
-record :mod:`.bonds`' (docs/outputs.md describes every file).
+record :mod:`.bonds`', the pictures the case asks for :mod:`.pictures`' (docs/outputs.md
+describes every file).
 """
 
 import json
@@ -18,6 +19,7 @@ from . import waves
 from .bonds import broken_bond_log
 from .energy import energy_balance
 from .health import health, scan_dump
+from .pictures import draw
 from .results_h5 import write_results
 
 
@@ -31,11 +33,10 @@ def _read_inputs(rundir):
 
 
 def _metrics(rundir, case, info, series, log, scan):
-    """The case's outputs.metrics (and its images) from the run's series, break log and dump
-    frames (scan: health.scan_dump's)."""
+    """The case's outputs.metrics from the run's series, break log and dump frames (scan:
+    health.scan_dump's); returns (metrics, crack tips or None)."""
     out = case.get("outputs", {})
-    wanted, images = out.get("metrics", []), out.get("images")
-    frame = scan.last
+    wanted = out.get("metrics", [])
 
     def initial_positions():
         first = scan.first.columns(("x", "y", "z"))
@@ -46,62 +47,27 @@ def _metrics(rundir, case, info, series, log, scan):
         c, t4, t2 = waves.wave_speed(series, info)
         metrics.update(wave_speed_m_s=c, arrival_L4_s=t4, arrival_L2_s=t2)
     if "impact" in wanted:
-        from .impact import impact_metrics, impact_plots
+        from .impact import impact_metrics
 
-        m = impact_metrics(series, info)
-        metrics.update(m)
-        if images:
-            impact_plots(rundir, series, info, info["case"], m)
+        metrics.update(impact_metrics(series, info))
     if "spall" in wanted:
         from .fracture import spall
 
         metrics.update(spall(log, initial_positions(), info, out["spall_body"], out.get("spall_rear", "bottom"), info["dt_s"]))
     tips = None
     if "fracture" in wanted:
-        from .cracks import crack_tips
+        from .cracks import crack_tips, material_speeds
 
         c_l, _, c_r = material_speeds(case, info)
         tips = crack_tips(log, initial_positions(), info["dt_s"], info["r0_m"], c_l, c_r)
         metrics["bonds_broken"] = int(len(log))
         metrics["crack_initiation_time_s"] = float(log[:, 0].min() * info["dt_s"]) if len(log) else None
         metrics.update(tips.metrics(c_r))
-        if images:
-            from .cracks import tip_plot
-
-            tip_plot(rundir / "crack_tips.png", tips, c_r, f"{info['case']}: crack tips")
-    if images:
-        from .fracture import fracture_image
-
-        if frame is not None:
-            fracture_image(rundir / "fracture_density.png", frame,
-                           f"{info['case']}: fracture density {when(frame[0], info)}", info["r0_m"])
     if info.get("thermal"):
-        from .thermal import thermal_images, thermal_metrics
+        from .thermal import thermal_metrics
 
         metrics.update(thermal_metrics(rundir, info, series, log))
-        if images and frame is not None:
-            thermal_images(rundir, rundir, info, frame)
     return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in metrics.items()}, tips
-
-
-def when(step, info):
-    """The time of a step for a picture's title: the run's time, or a thermal run's heating time."""
-    if info.get("thermal"):
-        from .thermal import heating_time
-
-        t = float(heating_time(step, info["thermal"]))
-        return f"after {t:.4g} s of heating" if t >= 1.0 else f"after {t * 1e3:.3g} ms of heating"
-    return f"at t = {step * info['dt_s'] * 1e6:.1f} us"
-
-
-def material_speeds(case, info):
-    """(c_L, c_T, c_R) m/s of the case's material: plane stress for a 2D lattice unless
-    lattice.plane = "strain", else the 3D (plane strain) speeds."""
-    from .cracks import rayleigh_speed
-
-    mat = case["material"]
-    stress = info["dimension"] == 2 and case.get("lattice", {}).get("plane", "stress") == "stress"
-    return rayleigh_speed(mat["E"], mat["nu"], mat["rho"], stress)
 
 
 def _wall_s(rundir, meta):
@@ -152,5 +118,6 @@ def analyse(rundir, engine=None, wall_s=None):
     }
     summary["health"] = health(rundir, info, case, summary["energy"], scan, series)
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame, tips)
+    draw(rundir, rundir, summary, info, case, asked=True, series=series, frame=frame, tips=tips)
     atomic_write_json(rundir / "summary.json", summary)
     return summary

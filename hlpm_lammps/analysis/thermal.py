@@ -137,12 +137,9 @@ def radial_profile(rundir, info, frame, bins=40):
 
 
 def radial_plot(path, profile, a, title):
-    import matplotlib
+    from .figures import pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .pictures import save
+    plt = pyplot()
 
     r, T, srr, stt = profile
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), dpi=120, sharex=True)
@@ -163,7 +160,7 @@ def thermal_images(rundir, out, info, frame):
     """temperature.png (the last frame's field) and, with a circular phase in 2D, radial.png
     (temperature and thermal stress against the distance from its first circle) into folder
     out; returns the paths."""
-    from .run import when
+    from .figures import when
 
     path = out / "temperature.png"
     Tb = _arrays(rundir, info)["T_burn"]
