@@ -22,8 +22,7 @@ from pathlib import Path
 from scaling import DUMP_EVERY, WORK_ATOM_STEPS, deck_of, lmp, log, no_step0_frame, plate_case
 
 OURS = re.compile(r"^fix +integrate all hlpm/nve rebuild.*$", re.M)
-CHECK = "neigh_modify    every 1000000000 delay 0 check yes"
-EVERY_STEP = "neigh_modify    every 1 delay 0 check yes"
+EVERY_STEP = CHECK = "neigh_modify    every 1 delay 0 check yes"  # the deck's: fix hlpm/nve rebuild decides for it
 
 
 def variants(deck):

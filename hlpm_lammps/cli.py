@@ -78,7 +78,8 @@ def _warn_health(summary):
 def cmd_deck(args):
     from .runner import write_deck
 
-    model = write_deck(_case(args), args.out, overwrite=args.overwrite, allow_large=args.allow_large)
+    model = write_deck(_case(args), args.out, overwrite=args.overwrite, allow_large=args.allow_large,
+                       with_plugin=args.with_plugin)
     print(
         f"wrote {args.out}/data.lmp and {args.out}/in.lmp ({model.n_particles} particles, {model.n_bonds} bonds, "
         f"{model.n_steps} steps of {model.dt:.4g} s); run with: cd {args.out} && {_mpi.bin_dir() / 'lmp'} -in in.lmp",
@@ -152,11 +153,27 @@ def cmd_info(args):
         except md.PackageNotFoundError:
             out[pkg] = None
     out.update(info())
+    out["plugin"] = _plugin_info()
     out["lmp"] = str(_mpi.bin_dir() / "lmp")
     out["mpiexec"] = str(_mpi.bin_dir() / "mpiexec")
     if _mpi.env_rank() == 0:
         print(json.dumps(out, indent=2))
     return 0
+
+
+def _plugin_info():
+    """Where the LAMMPS plugin is, how it was built, its styles, and whether it may be loaded."""
+    from . import native
+    from .errors import CaseError
+
+    out = {"library": str(native.HERE / native.LIBRARY), "build": native.build_record(), "styles": native.STYLES}
+    try:
+        native.plugin_path()
+        out["usable"] = True
+    except CaseError as err:
+        out["usable"] = False
+        out["problem"] = str(err)
+    return out
 
 
 def cmd_schema(args):
@@ -198,6 +215,9 @@ def parser():
     d.add_argument("--out", required=True)
     d.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     d.add_argument("--allow-large", action="store_true", help="write a deck past the step ceiling and the size estimates")
+    d.add_argument("--with-plugin", action="store_true",
+                   help="copy hlpmplugin.so beside the deck, which then loads it (for a LAMMPS built elsewhere, "
+                        "of the same version)")
     d.set_defaults(func=cmd_deck)
 
     v = sub.add_parser("verify", help="run both engines and compare; exit 1 on disagreement")

@@ -86,8 +86,9 @@ def _finish(engine, outdir, result):
     return analyse(outdir)
 
 
-def write_deck(case, outdir, overwrite=False, allow_large=False):
-    """``hlpm deck``: data.lmp + in.lmp (+ case.toml, model.json) that ``lmp -in in.lmp`` runs."""
+def write_deck(case, outdir, overwrite=False, allow_large=False, with_plugin=False):
+    """``hlpm deck``: data.lmp + in.lmp (+ case.toml, model.json) that ``lmp -in in.lmp`` runs;
+    with_plugin: hlpmplugin.so beside them, loaded by the deck (for a LAMMPS without hlpm_lammps)."""
     from .engines.lammps import write_deck as _write
 
     from .io.lammps_data import write_data
@@ -97,5 +98,5 @@ def write_deck(case, outdir, overwrite=False, allow_large=False):
     outdir = Path(outdir)
     prepare(outdir, model, overwrite)
     write_data(model, outdir / "data.lmp", model.units)
-    _write(model, outdir)
+    _write(model, outdir, with_plugin)
     return model

@@ -18,7 +18,7 @@ from hlpm_lammps import build_model
 from conftest import beam, case, deck_folder, plate, run_lmp, small_fracture
 
 OURS = re.compile(r"^fix +integrate all hlpm/nve rebuild.*$", re.M)
-CHECK = "neigh_modify    every 1000000000 delay 0 check yes"
+CHECK = "neigh_modify    every 1 delay 0 check yes"  # fix hlpm/nve rebuild takes its decisions over
 PEEK = 'fix             peek all print 7 "PEEK $(vx[3]:%.17g) $(vy[3]:%.17g) $(x[3]:%.17g)"\n'
 FILES = ("series.dat", "broken_bonds.dat", "dump.lammpstrj", "bonds.dump")
 
@@ -36,7 +36,6 @@ def _same_run(c, tmp_path, ranks=1, split=None, between="write_restart cp.restar
         if name == "nve":
             two_d = "dimension       2" in deck
             deck = OURS.sub("fix             integrate all nve" + ("\nfix             plane all enforce2d" if two_d else ""), deck)
-            deck = deck.replace(CHECK, "neigh_modify    every 1 delay 0 check yes")
         at = deck.rindex("\nrun ")
         deck = deck[:at + 1] + PEEK + deck[at + 1:]
         if split:

@@ -33,7 +33,7 @@ def _data(path, x, bonds, btypes=None, angles=(), nbtypes=1, margin=2.0):
 
 
 def _head(properties, bond_style, extra=""):
-    """The deck up to the plugin load and the bond style: 2D, SI, newton on, per-atom properties
+    """The deck up to the bond style (the environment's lmp loads the plugin at its start): 2D, SI, newton on, per-atom properties
     d_<name> (ghost yes) for each name."""
     return f"""units si
 dimension 2
@@ -44,7 +44,6 @@ newton on
 {extra}
 fix props all property/atom {' '.join('d_' + p for p in properties)} ghost yes
 read_data data.lmp
-plugin load ./hlpm_break.so
 {bond_style}
 special_bonds lj/coul 0 1 1
 comm_modify cutoff {3 * R0!r}
@@ -52,12 +51,9 @@ comm_modify cutoff {3 * R0!r}
 
 
 def _run(folder, deck, ranks=1):
-    """The deck run by the environment's lmp (under mpiexec with ranks > 1) in folder, the plugin
-    beside it."""
+    """The deck run by the environment's lmp (under mpiexec with ranks > 1) in folder."""
     from conftest import run_lmp
-    from hlpm_lammps.native import copy_plugin
 
-    copy_plugin(folder)
     (folder / "in.lmp").write_text(deck)
     run_lmp(folder, ranks, timeout=60)
 
@@ -209,7 +205,6 @@ boundary f f p
 atom_style angle
 atom_modify map array sort 0 0.0
 newton on
-plugin load ./hlpm_break.so
 read_restart soft.restart
 fix props all property/atom d_T ghost yes
 special_bonds lj/coul 0 1 1

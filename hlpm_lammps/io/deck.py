@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import __version__, _mpi
 from ..errors import CaseError
-from ..native import PLUGIN_FILE, SOURCE
+from ..native import LIBRARY as PLUGIN_LIBRARY
 
 BREAK_LOG = "broken_bonds.dat"  # every break's step and ids, both engines
 from ..units import deck_number
@@ -223,8 +223,10 @@ def check_runnable(model):
         raise CaseError(refused)
 
 
-def render(model):
-    """Return the text of in.lmp for the model (CaseError for a model LAMMPS cannot run)."""
+def render(model, with_plugin=False):
+    """Return the text of in.lmp for the model (CaseError for a model LAMMPS cannot run).
+    with_plugin: the deck loads ./hlpmplugin.so itself (for a LAMMPS without this package, the
+    library copied beside it); else the lmp installed with hlpm_lammps has loaded it at its start."""
     check_runnable(model)
     u = model.units
     skin = model.skin
@@ -236,8 +238,8 @@ def render(model):
         version=__version__,
         case_name=model.name,
         bin=_mpi.bin_dir(),
-        plugin=f"./{PLUGIN_FILE}",
-        plugin_source=f"hlpm_lammps/native/{SOURCE}",
+        plugin_load=f"plugin          load ./{PLUGIN_LIBRARY}" if with_plugin else
+        "# (loaded at lmp's start: hlpm_lammps registers it in the lammps.plugins entry point group)",
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
         bond_coeffs="\n".join((model.law.bond_lines(u) if model.thermal is None else thermal_deck.bond_lines(model))

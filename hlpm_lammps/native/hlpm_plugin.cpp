@@ -1,0 +1,86 @@
+// The registration of hlpm_lammps' LAMMPS plugin (hlpmplugin.so): its seven styles, as LAMMPS'
+// examples/plugins register theirs.  Built by CMakeLists.txt beside this file at pip install.
+
+#include "angle_hlpm_cosine.h"
+#include "bond_hlpm_harmonic.h"
+#include "bond_hlpm_thermal.h"
+#include "fix_hlpm_break.h"
+#include "fix_hlpm_conduct.h"
+#include "fix_hlpm_nve.h"
+#include "fix_hlpm_sum.h"
+
+using namespace LAMMPS_NS;
+
+// LAMMPS' src/PLUGIN/lammpsplugin.h, which the lammps wheel does not ship: the record a plugin
+// hands the loader for each style
+extern "C" {
+typedef void *(lammpsplugin_factory1)(void *);
+typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef struct {
+  const char *version, *style, *name, *info, *author;
+  union {
+    void *v0;
+    lammpsplugin_factory1 *v1;
+    lammpsplugin_factory2 *v2;
+  } creator;
+  void *handle;
+} lammpsplugin_t;
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
+}
+
+namespace {
+
+template <class T> void *fix_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return (void *) new T(lmp, argc, argv);
+}
+
+template <class T> void *style_creator(LAMMPS *lmp)
+{
+  return (void *) new T(lmp);
+}
+
+}    // namespace
+
+extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  auto reg = (lammpsplugin_regfunc) regfunc;
+  lammpsplugin_t p;
+  p.version = HLPM_LAMMPS_VERSION;
+  p.author = "hlpm_lammps";
+  p.handle = handle;
+
+  p.style = "fix";
+  p.name = "hlpm/break";
+  p.info = "bond breaking with an exact energy count (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmBreak>;
+  (*reg)(&p, lmp);
+  p.name = "hlpm/conduct";
+  p.info = "thermal conduction along the bonds (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmConduct>;
+  (*reg)(&p, lmp);
+  p.name = "hlpm/sum";
+  p.info = "the sum of a variable over every step, restart-able (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmSum>;
+  (*reg)(&p, lmp);
+  p.name = "hlpm/nve";
+  p.info = "fix nve in one pass per step (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmNve>;
+  (*reg)(&p, lmp);
+
+  p.style = "bond";
+  p.name = "hlpm/thermal";
+  p.info = "harmonic bond whose rest length follows its temperature (hlpm_lammps)";
+  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<BondHlpmThermal>;
+  (*reg)(&p, lmp);
+  p.name = "hlpm/harmonic";
+  p.info = "bond_style harmonic with fix hlpm/break's stretch check in its force pass (hlpm_lammps)";
+  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<BondHlpmHarmonic>;
+  (*reg)(&p, lmp);
+
+  p.style = "angle";
+  p.name = "hlpm/cosine";
+  p.info = "angular spring K (cos theta - cos theta0)^2 (hlpm_lammps)";
+  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<AngleHlpmCosine>;
+  (*reg)(&p, lmp);
+}
