@@ -3,7 +3,9 @@
 The deck is the same one ``hlpm deck`` writes; the driver executes its set-up part, then the run
 in chunks (``run N upto pre no post no`` after the first) with a progress bar, and gathers the
 final state sorted by id.  Under ``mpiexec -n N`` every rank runs this; rank 0 alone writes
-files (LAMMPS reads data.lmp and the deck on rank 0 and broadcasts them).
+files (LAMMPS reads data.lmp and the deck on rank 0 and broadcasts them).  The working directory
+is never changed: the deck's lines are executed with its files named by their absolute paths in
+the run folder (io/deck_files.py).
 """
 
 import os
@@ -17,8 +19,9 @@ from .base import Result
 from ..errors import CaseError
 from .. import _mpi, checkpoints, interrupts
 from ..io.columns import series_length_powers
-from ..native import copy_plugin, load_into
+from ..native import copy_plugin
 from ..io.deck import CHECKPOINT, RESUMED_SERIES, check_runnable, render, resume_deck, split_run
+from ..io.deck_files import LOG, in_folder, lammps_path
 from ..laws import TABLE_FILE
 from ..units import deck_number
 from ..io.dump import outputs_to_si
@@ -30,35 +33,22 @@ from tqdm import tqdm
 TWIN_SEED = 2718281  # displace_atoms' seed for the perturbed twin (run(perturb=...))
 
 
-@contextmanager
-def _cwd(path):
-    old = os.getcwd()
-    os.chdir(path)
-    try:
-        yield
-    finally:
-        os.chdir(old)
-
-
 def new_lammps(log=None, screen=False):
     """A LAMMPS instance (MPI_COMM_WORLD when launched under mpiexec)."""
     cls = _mpi.lammps_class()
     args = ["-nocite", "-log", str(log) if log else "none"]
     if not screen:
         args += ["-screen", "none"]
-    lmp = cls(cmdargs=args)
-    load_into(lmp)  # (an lmp process loads it at its start; a Python-made instance does not)
-    return lmp
+    return cls(cmdargs=args)
 
 
-def write_deck(model, outdir, with_plugin=False):
-    """in.lmp and, for tabulated laws, bonds.table into outdir; returns the deck text.
-    with_plugin: hlpmplugin.so beside it too, which the deck then loads (a LAMMPS elsewhere)."""
-    text = render(model, with_plugin)
-    if with_plugin:
-        copy_plugin(outdir)
+def write_deck(model, outdir):
+    """in.lmp, hlpm_break.so (the plugin the deck loads) and, for tabulated laws, bonds.table into
+    outdir; returns the deck text."""
+    text = render(model)
     if model.law.tabulated:
         model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
+    copy_plugin(outdir)
     if model.thermal is not None:
         thermal_deck.write_atoms(model, outdir)
     (Path(outdir) / "in.lmp").write_text(text)
@@ -89,7 +79,7 @@ def _targets(model, n_total, chunks, start=0):
 
 def _checkpoint(lmp, outdir, step, wall, rank):
     """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it."""
-    lmp.command(f"write_restart {CHECKPOINT}.new")
+    lmp.command(f"write_restart {lammps_path(outdir / (CHECKPOINT + '.new'))}")
     if rank == 0:
         os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
         checkpoints.write(outdir, "lammps", step, wall)
@@ -138,41 +128,40 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             if rank == 0:
                 if model.deck_length != 1.0:
                     raise CaseError("hlpm resume: a deck in rescaled lengths (bond_style quartic) cannot resume yet")
-                checkpoints.truncate(outdir, start)
+                checkpoints.truncate(outdir, start)  # the plugin: the run's own copy, which wrote the restart
                 (outdir / "in.resume.lmp").write_text(text)
-        setup, run_cmd, after = split_run(text)
+        setup, run_cmd, after = split_run(in_folder(text, outdir))
         n_total = int(run_cmd.split()[1])
-        with _cwd(outdir):
-            lmp.command("log log.lammps" + (" append" if resume else ""))
-            lmp.commands_string(setup)
-            if perturb:
-                d = deck_number(perturb * model.r0, "length", model.units)
-                axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
-                lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
-            bar = tqdm(total=n_total, initial=start, desc=f"lammps {model.name}", unit="step",
-                       disable=not progress or rank != 0, mininterval=0.5)
-            t0 = time.perf_counter() - saved.get("wall_s", 0.0)
-            pre = "yes"
-            last_checkpoint = start
-            for target in _targets(model, n_total, chunks, start):
-                lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
-                pre = "no"
-                bar.update(int(target) - bar.n)
-                stop = _mpi.bcast(interrupts.requested())
-                due = checkpoint_every and target // checkpoint_every > last_checkpoint // checkpoint_every
-                if (stop or due) and target < n_total:
-                    _checkpoint(lmp, outdir, int(target), time.perf_counter() - t0, rank)
-                    last_checkpoint = target
-                if stop and target < n_total:
-                    bar.close()
-                    lmp.command("log none")
-                    raise interrupts.Interrupted(stop, int(target), n_total, outdir / CHECKPOINT)
-            wall = time.perf_counter() - t0
-            bar.close()
-            lmp.commands_string(after)  # the deck's lines after its run: the last step's frames
-            x, v, bonds, angles = _final_state(lmp, model)
-            for cmd in ["undump traj"] + (["undump bonds"] if model.breaking and model.bond_dump else []) + ["unfix series", "log none"]:
-                lmp.command(cmd)
+        lmp.command(f"log {lammps_path(outdir / LOG)}" + (" append" if resume else ""))
+        lmp.commands_string(setup)
+        if perturb:
+            d = deck_number(perturb * model.r0, "length", model.units)
+            axes = [d, d if model.dimension >= 2 else 0.0, d if model.dimension == 3 else 0.0]
+            lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
+        bar = tqdm(total=n_total, initial=start, desc=f"lammps {model.name}", unit="step",
+                   disable=not progress or rank != 0, mininterval=0.5)
+        t0 = time.perf_counter() - saved.get("wall_s", 0.0)
+        pre = "yes"
+        last_checkpoint = start
+        for target in _targets(model, n_total, chunks, start):
+            lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
+            pre = "no"
+            bar.update(int(target) - bar.n)
+            stop = _mpi.bcast(interrupts.requested())
+            due = checkpoint_every and target // checkpoint_every > last_checkpoint // checkpoint_every
+            if (stop or due) and target < n_total:
+                _checkpoint(lmp, outdir, int(target), time.perf_counter() - t0, rank)
+                last_checkpoint = target
+            if stop and target < n_total:
+                bar.close()
+                lmp.command("log none")
+                raise interrupts.Interrupted(stop, int(target), n_total, outdir / CHECKPOINT)
+        wall = time.perf_counter() - t0
+        bar.close()
+        lmp.commands_string(after)  # the deck's lines after its run: the last step's frames
+        x, v, bonds, angles = _final_state(lmp, model)
+        for cmd in ["undump traj"] + (["undump bonds"] if model.breaking and model.bond_dump else []) + ["unfix series", "log none"]:
+            lmp.command(cmd)
     finally:
         lmp.close()
     if rank == 0:
@@ -203,12 +192,11 @@ def _set_up(model, outdir):
     outdir = Path(outdir).resolve()
     outdir.mkdir(parents=True, exist_ok=True)
     write_data(model, outdir / "data.lmp", model.units)
-    setup, _, _ = split_run(write_deck(model, outdir))
+    setup, _, _ = split_run(in_folder(write_deck(model, outdir), outdir))
     lmp = new_lammps()
     try:
-        with _cwd(outdir):
-            lmp.commands_string(setup)
-            yield lmp
+        lmp.commands_string(setup)
+        yield lmp
     finally:
         lmp.close()
 
