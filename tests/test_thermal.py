@@ -245,15 +245,12 @@ class _Pulse:
         run by the environment's lmp (under mpiexec with ranks > 1)."""
         from conftest import run_lmp
         from hlpm_lammps.io.lammps_data import write_data
-        from hlpm_lammps.native import copy_plugin
 
         write_data(self.m, folder / "data.lmp")
-        copy_plugin(folder)
         (folder / "in.lmp").write_text(edit(DECK_HEAD + f"""bond_style zero
 bond_coeff *
 special_bonds lj/coul 0 1 1
 comm_modify cutoff {3 * self.m.r0}
-plugin load ./hlpm_break.so
 set group all d_T 0.0
 set atom {self.centre + 1} d_T 1.0
 {self.conduct_fix()}
@@ -296,19 +293,16 @@ def test_lammps_thermal_bonds_push_as_the_reference_kernel(tmp_path):
     from hlpm_lammps.engines.lammps import new_lammps
     from hlpm_lammps.forces import ForceField
     from hlpm_lammps.io.lammps_data import write_data
-    from hlpm_lammps.native import copy_plugin
     from hlpm_lammps.thermal import expanded_rest_lengths
 
     m = _plate()
     n, alpha, bt = m.n_particles, 1.0e-5, m.bond_types[0]
     T = 300.0 + 400.0 * np.random.default_rng(3).random(n)
     write_data(m, tmp_path / "data.lmp")
-    copy_plugin(tmp_path)
     lmp = new_lammps()
     try:
         with chdir(tmp_path):  # the test's own deck names its files relatively
             lmp.commands_string(DECK_HEAD + f"""
-plugin load ./hlpm_break.so
 bond_style hlpm/thermal
 bond_coeff 1 {bt.k / 2.0!r} {bt.r0!r} {alpha!r} 300.0
 special_bonds lj/coul 0 1 1

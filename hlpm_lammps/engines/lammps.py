@@ -19,7 +19,7 @@ from .base import Result
 from ..errors import CaseError
 from .. import _mpi, checkpoints, interrupts
 from ..io.columns import series_length_powers
-from ..native import copy_plugin
+from ..native import copy_plugin, load_into
 from ..io.deck import CHECKPOINT, RESUMED_SERIES, check_runnable, render, resume_deck, split_run
 from ..io.deck_files import LOG, in_folder, lammps_path
 from ..laws import TABLE_FILE
@@ -39,16 +39,19 @@ def new_lammps(log=None, screen=False):
     args = ["-nocite", "-log", str(log) if log else "none"]
     if not screen:
         args += ["-screen", "none"]
-    return cls(cmdargs=args)
+    lmp = cls(cmdargs=args)
+    load_into(lmp)  # (an lmp process loads it at its start; a Python-made instance does not)
+    return lmp
 
 
-def write_deck(model, outdir):
-    """in.lmp, hlpm_break.so (the plugin the deck loads) and, for tabulated laws, bonds.table into
-    outdir; returns the deck text."""
-    text = render(model)
+def write_deck(model, outdir, with_plugin=False):
+    """in.lmp and, for tabulated laws, bonds.table into outdir; returns the deck text.
+    with_plugin: hlpmplugin.so beside it too, which the deck then loads (a LAMMPS elsewhere)."""
+    text = render(model, with_plugin)
+    if with_plugin:
+        copy_plugin(outdir)
     if model.law.tabulated:
         model.law.write_tables(Path(outdir) / TABLE_FILE, model.name)
-    copy_plugin(outdir)
     if model.thermal is not None:
         thermal_deck.write_atoms(model, outdir)
     (Path(outdir) / "in.lmp").write_text(text)
@@ -128,7 +131,7 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             if rank == 0:
                 if model.deck_length != 1.0:
                     raise CaseError("hlpm resume: a deck in rescaled lengths (bond_style quartic) cannot resume yet")
-                checkpoints.truncate(outdir, start)  # the plugin: the run's own copy, which wrote the restart
+                checkpoints.truncate(outdir, start)
                 (outdir / "in.resume.lmp").write_text(text)
         setup, run_cmd, after = split_run(in_folder(text, outdir))
         n_total = int(run_cmd.split()[1])
