@@ -67,24 +67,53 @@ class Frame:
         return list(arr.T)
 
 
+HEADER = b"ITEM: TIMESTEP"
+
+
+def _frame_at(mm, at):
+    """(the :class:`Frame` whose header starts at byte ``at`` of the mapped file, the next one's offset or -1)."""
+    head = []
+    for _ in range(9):  # ITEM: TIMESTEP, step, ITEM: NUMBER OF ATOMS, n, ITEM: BOX BOUNDS, 3 box rows, ITEM: ATOMS
+        end = mm.find(b"\n", at)
+        end = len(mm) if end < 0 else end
+        head.append(mm[at:end].decode())
+        at = end + 1
+    step, n = int(head[1]), int(head[3])
+    box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
+    nxt = mm.find(HEADER, at)
+    return Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)], nxt < 0), nxt
+
+
 def frames(path):
     """Yield a :class:`Frame` for each frame of a text ``dump custom`` file."""
     if os.path.getsize(path) == 0:
         return
     with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-        at = mm.find(b"ITEM: TIMESTEP")
+        at = mm.find(HEADER)
         while at >= 0:
-            head = []
-            for _ in range(9):  # ITEM: TIMESTEP, step, ITEM: NUMBER OF ATOMS, n, ITEM: BOX BOUNDS, 3 box rows, ITEM: ATOMS
-                end = mm.find(b"\n", at)
-                end = len(mm) if end < 0 else end
-                head.append(mm[at:end].decode())
-                at = end + 1
-            step, n = int(head[1]), int(head[3])
-            box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
-            nxt = mm.find(b"ITEM: TIMESTEP", at)
-            yield Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)], nxt < 0)
-            at = nxt
+            frame, at = _frame_at(mm, at)
+            yield frame
+
+
+def frame_offsets(path):
+    """(byte offsets, steps) of the frames of a text ``dump custom`` file, as int64 arrays: one
+    scan for the frame headers, no row read."""
+    offsets, steps = [], []
+    if os.path.getsize(path):
+        with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            at = mm.find(HEADER)
+            while at >= 0:
+                start = mm.find(b"\n", at) + 1
+                offsets.append(at)
+                steps.append(int(mm[start:mm.find(b"\n", start)]))
+                at = mm.find(HEADER, start)
+    return np.array(offsets, np.int64), np.array(steps, np.int64)
+
+
+def frame_at(path, offset):
+    """The :class:`Frame` whose header starts at byte ``offset`` (one of :func:`frame_offsets`)."""
+    with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+        return _frame_at(mm, int(offset))[0]
 
 
 def iter_dump(path):
