@@ -10,6 +10,6 @@ from .document import Case  # noqa: F401
 from .files import dumps_toml, json_schema, load_case, load_raw  # noqa: F401
 from .geometry import BodySpec, GeometrySpec, HoleSpec, RandomHolesSpec  # noqa: F401
 from .loading import FACES, LOAD_KINDS, ImpactorSpec, LoadSpec, SupportSpec  # noqa: F401
-from .overrides import apply_override, parse_value  # noqa: F401
+from .overrides import apply_override, parse_value, set_value  # noqa: F401
 from .protocol import METRICS, OutputsSpec, ProbeSpec, ProtocolSpec  # noqa: F401
 from .specs import LATTICES, LAWS, InteractionSpec, LatticeSpec, MaterialSpec  # noqa: F401

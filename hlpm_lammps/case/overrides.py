@@ -18,6 +18,12 @@ def apply_override(raw, assignment):
     if "=" not in assignment:
         raise CaseError(f"--set {assignment!r}: expected KEY=VALUE, e.g. material.nu=0.21")
     key, text = assignment.split("=", 1)
+    set_value(raw, key, parse_value(text))
+
+
+def set_value(raw, key, value):
+    """Set the raw case dict's value at dotted KEY (``material.nu``, ``loads.0.stress``) to value,
+    as ``--set`` does (tables made where missing, array items by index)."""
     parts = key.strip().split(".")
     node = raw
     for i, part in enumerate(parts[:-1]):
@@ -34,6 +40,6 @@ def apply_override(raw, assignment):
     if isinstance(node, list):
         if not last.isdigit() or int(last) >= len(node):
             raise CaseError(f"--set {key}: index out of range")
-        node[int(last)] = parse_value(text)
+        node[int(last)] = value
     else:
-        node[last] = parse_value(text)
+        node[last] = value
