@@ -57,20 +57,23 @@ def body_index(ids, info):
     return body
 
 
+def named_series(series, balance, broken_col):
+    """results.h5's series/ datasets as {name: (array, SI unit)}, in their order: series.dat's
+    columns (series) under plain names, and the energy terms of its Balance (balance)."""
+    count = lambda name: np.rint(series[name]).astype(np.int64)  # noqa: E731
+    out = {"step": (count("TimeStep"), "1"), "time_s": (series["v_t"], "s"), "kinetic_J": (balance.kinetic, "J"),
+           "potential_J": (balance.potential, "J"), "work_of_loads_J": (balance.work, "J"),
+           "bonds_broken": (count(broken_col), "1"), "released_by_breaks_J": (balance.released, "J")}
+    if "c_Tmax" in series:  # a thermal run
+        out.update(heating_time_s=(series["v_theat"], "s"), max_temperature_K=(series["c_Tmax"], "K"),
+                   particles_burned=(count("c_nburn"), "1"), relaxation_residual_N=(series["c_fres"], "N"))
+    return out
+
+
 def _series(h5, series, balance, broken_col):
     g = h5.create_group("series")
-    _put(g, "step", np.rint(series["TimeStep"]).astype(np.int64), "1")
-    _put(g, "time_s", series["v_t"], "s")
-    _put(g, "kinetic_J", balance.kinetic, "J")
-    _put(g, "potential_J", balance.potential, "J")
-    _put(g, "work_of_loads_J", balance.work, "J")
-    _put(g, "bonds_broken", np.rint(series[broken_col]).astype(np.int64), "1")
-    _put(g, "released_by_breaks_J", balance.released, "J")
-    if "c_Tmax" in series:  # a thermal run
-        _put(g, "heating_time_s", series["v_theat"], "s")
-        _put(g, "max_temperature_K", series["c_Tmax"], "K")
-        _put(g, "particles_burned", np.rint(series["c_nburn"]).astype(np.int64), "1")
-        _put(g, "relaxation_residual_N", series["c_fres"], "N")
+    for name, (data, units) in named_series(series, balance, broken_col).items():
+        _put(g, name, data, units)
 
 
 def _probes(h5, series, info):
