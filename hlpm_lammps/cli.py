@@ -16,10 +16,10 @@ def _case(args):
 
 def _interrupted(exc, outdir):
     """One line for a run stopped by a signal; its partial outputs analysed (complete: false)."""
-    from .analysis.run import analyse
+    from .api import Run
 
     try:
-        analyse(outdir)
+        Run.open(outdir).analyse()
         where = f"partial outputs analysed in {outdir} (complete: false)"
     except Exception:  # noqa: BLE001 - a run stopped before its first outputs: nothing to analyse
         where = f"no outputs to analyse in {outdir}"
@@ -28,38 +28,40 @@ def _interrupted(exc, outdir):
 
 
 def cmd_run(args):
+    from .api import run
     from .interrupts import Interrupted, install
-    from .runner import default_outdir, run_case
+    from .runner import default_outdir
 
     case = _case(args)
     install()
     options = {"checkpoint_every": args.checkpoint_every} if args.checkpoint_every else {}
+    out = Path(args.out) if args.out else default_outdir(case)
     try:
-        summary, _ = run_case(case, engine=args.engine, outdir=args.out, progress=not args.quiet,
-                              overwrite=args.overwrite, allow_large=args.allow_large, **options)
+        r = run(case, engine=args.engine, out=out, progress=not args.quiet, overwrite=args.overwrite,
+                allow_large=args.allow_large, **options)
     except Interrupted as exc:
-        return _interrupted(exc, Path(args.out) if args.out else default_outdir(case)) if _mpi.env_rank() == 0 else exc.exit_code
-    if summary is not None:
-        out = Path(args.out) if args.out else Path("runs") / case.name
-        print(f"run directory: {out}", file=sys.stderr)
-        _warn_health(summary)
-        print(json.dumps(summary))
-    return 0
+        return _interrupted(exc, out) if _mpi.env_rank() == 0 else exc.exit_code
+    return _done(r, out)
 
 
 def cmd_resume(args):
+    from .api import Run
     from .interrupts import Interrupted, install
-    from .runner import resume_case
 
     install()
     try:
-        summary, _ = resume_case(args.dir, progress=not args.quiet)
+        r = Run.open(args.dir).resume(progress=not args.quiet)
     except Interrupted as exc:
         return _interrupted(exc, Path(args.dir)) if _mpi.env_rank() == 0 else exc.exit_code
-    if summary is not None:
-        print(f"run directory: {args.dir}", file=sys.stderr)
-        _warn_health(summary)
-        print(json.dumps(summary))
+    return _done(r, args.dir)
+
+
+def _done(r, out):
+    """A finished run's lines, on rank 0: where it is, its health warnings, its summary as JSON."""
+    if r.rank == 0 and r.summary is not None:
+        print(f"run directory: {out}", file=sys.stderr)
+        _warn_health(r.summary)
+        print(json.dumps(r.summary))
     return 0
 
 
@@ -117,7 +119,7 @@ def cmd_calibrate(args):
 
 
 def cmd_report(args):
-    from .analysis.report import report
+    from .api import report
 
     path = report(args.dirs, args.out)
     print(f"wrote {path}", file=sys.stderr)
@@ -125,19 +127,24 @@ def cmd_report(args):
 
 
 def cmd_analyse(args):
-    from .analysis.run import analyse
+    from .api import Run
 
-    summary = analyse(args.dir, engine=args.engine)
+    summary = Run.open(args.dir).analyse(engine=args.engine).summary
     _warn_health(summary)
     print(json.dumps(summary))
     return 0
 
 
 def cmd_export(args):
-    from .export import write_extxyz
+    from .api import Run
 
-    n = write_extxyz(args.run, args.out)
-    print(f"wrote {args.out} ({n} frames, {args.format}, SI units)", file=sys.stderr)
+    r = Run.open(args.run)
+    if args.format == "vtu":
+        pvd = r.write_vtu(args.out)
+        print(f"wrote {pvd} and its {len(r.frames)} frames' .vtu files beside it (SI units)", file=sys.stderr)
+    else:
+        n = r.write_extxyz(args.out)
+        print(f"wrote {args.out} ({n} frames, {args.format}, SI units)", file=sys.stderr)
     return 0
 
 
@@ -245,10 +252,11 @@ def parser():
     a.add_argument("--engine", default=None, help="engine label for the summary (default from engine.json, else lammps)")
     a.set_defaults(func=cmd_analyse)
 
-    e = sub.add_parser("export", help="a run directory's frames as extended XYZ (ASE, OVITO), SI units")
+    e = sub.add_parser("export", help="a run directory's frames as extended XYZ (ASE, OVITO) or VTU + PVD (ParaView), SI units")
     e.add_argument("run", help="run directory")
-    e.add_argument("--format", choices=("extxyz",), default="extxyz")
-    e.add_argument("--out", required=True, help="output file, e.g. run.extxyz")
+    e.add_argument("--format", choices=("extxyz", "vtu"), default="extxyz")
+    e.add_argument("--out", required=True, help="output file for extxyz, e.g. run.extxyz; folder for vtu (one .vtu per "
+                   "frame and a .pvd time series)")
     e.set_defaults(func=cmd_export)
 
     i = sub.add_parser("info", help="versions, LAMMPS packages, MPI support")
