@@ -21,16 +21,17 @@ from .errors import CaseError
 from .io.dump import frames
 
 
-def _bond_frames(rundir):
-    """{step: (m, 2) int64 atom ids of the intact bonds} of bonds.dump, or None without one."""
-    path = rundir / "bonds.dump"
-    if not path.exists():
-        return None
-    out = {}
-    for frame in frames(path):
-        cols = frame.columns(frame.names[:2])
-        out[frame.step] = np.column_stack([cols[n] for n in frame.names[:2]]).astype(np.int64).reshape(-1, 2)
-    return out
+def _bonds_at(bond_frames, step, path):
+    """(m, 2) int64 atom ids of the bonds intact at step: the frame of bonds.dump's (bond_frames,
+    an iterator over its frames, read one at a time) at that step; the frames before it are
+    passed over, so the steps asked for must increase, as the dump's frames do."""
+    for frame in bond_frames:
+        if frame.step == step:
+            cols = frame.columns(frame.names[:2])
+            return np.column_stack([cols[n] for n in frame.names[:2]]).astype(np.int64).reshape(-1, 2)
+        if frame.step > step:
+            break
+    raise CaseError(f"{path}: no frame at step {step}, where dump.lammpstrj has one")
 
 
 def _bond_steps(rundir):
@@ -65,7 +66,8 @@ def write_vtu(rundir, folder):
     if missing:
         raise CaseError(f"{rundir}: not a run directory (no {', '.join(missing)})")
     info = json.loads((rundir / "model.json").read_text())
-    bond_frames = _bond_frames(rundir)
+    bond_dump = rundir / "bonds.dump"
+    bond_frames = frames(bond_dump) if bond_dump.exists() else None
     pairs, broke = _bond_steps(rundir) if bond_frames is None else (None, None)
     folder.mkdir(parents=True, exist_ok=True)
     width = len(str(info["n_steps"]))
@@ -77,12 +79,7 @@ def write_vtu(rundir, folder):
         ids = c["id"].astype(np.int64)
         if not np.array_equal(ids, np.arange(1, len(ids) + 1)):
             raise CaseError(f"{rundir}: dump.lammpstrj step {frame.step} does not hold the atoms 1..{len(ids)}")
-        if bond_frames is not None:
-            if frame.step not in bond_frames:
-                raise CaseError(f"{rundir}: bonds.dump has no frame at step {frame.step}, dump.lammpstrj has")
-            bonds = bond_frames[frame.step]
-        else:
-            bonds = pairs[broke > frame.step]
+        bonds = pairs[broke > frame.step] if bond_frames is None else _bonds_at(bond_frames, frame.step, bond_dump)
         point_data = {"fracture_density": c["v_fd"], "velocity_m_s": np.column_stack([c["vx"], c["vy"], c["vz"]]),
                       "id": ids, "body": body_index(ids, info)}
         if "d_T" in c:
