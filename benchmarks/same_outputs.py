@@ -11,7 +11,9 @@ command, and the driver runs in chunks of about a second of wall time, so its la
 1e-16) change between runs of the same code; every other byte of the four files repeats (each
 case run twice at d854188). So a series.dat identical without v_t, whose v_t is TimeStep x dt_s
 to 1e-12, is "same but v_t", and a summary float within 1e-12 (a time read from v_t) "same to
-round-off": both count as same and are listed under "roundoff". Anything else DIFFERS.
+round-off": both count as same and are listed under "roundoff". Anything else DIFFERS. (Since
+issue 21 the decks define v_t as step x dt, the same bits in every run, so every case's v_t now
+differs from d854188's by that round-off alone.)
 
 Prints a line per case and file, exits 1 when anything differs, and ends with one JSON object
 {"cases": n, "same": n, "differ": ["case/file", ...], "roundoff": [...]}. Run it with the python
