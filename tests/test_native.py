@@ -227,3 +227,13 @@ def test_a_bond_style_record_of_another_version_is_an_error(tmp_path):
     assert _lmp(tmp_path, read.format("ok.restart")).returncode == 0
     done = _lmp(tmp_path, read.format("bad.restart"))
     assert done.returncode != 0 and "written by another version of bond_style hlpm/harmonic" in done.stdout, done.stdout[-1500:]
+
+
+def test_no_compiler_is_one_clear_error(tmp_path, monkeypatch):
+    """pip install on a machine without a C++ compiler stops with this line (setup.py prints it)."""
+    from hlpm_lammps.native import build
+
+    monkeypatch.delenv("CXX", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(build.BuildError, match="needs a C\\+\\+17 compiler: none found"):
+        build.compiler()

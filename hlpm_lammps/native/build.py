@@ -61,7 +61,7 @@ def compiler():
         path = name and shutil.which(name)
         if path:
             return path
-    raise BuildError("hlpm-lammps compiles its LAMMPS plugin at install and needs a C++17 compiler: none found "
+    raise BuildError("the LAMMPS plugin is compiled at install and needs a C++17 compiler: none found "
                      "(install g++ or clang++, or set CXX)")
 
 
