@@ -16,6 +16,7 @@ from pathlib import Path
 from throughput import deck_of, lattice_case
 
 BIN = Path(sys.executable).parent
+TIMEOUT = 3600  # s, per lmp run (about a minute here); a hung one fails
 
 
 def deck(work, law, nu, n_steps):
@@ -24,7 +25,8 @@ def deck(work, law, nu, n_steps):
 
 def timed(d):
     t = time.perf_counter()
-    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.raw", "-screen", "none"], cwd=d, check=True)
+    subprocess.run([str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.raw", "-screen", "none"], cwd=d, check=True,
+                   timeout=TIMEOUT)
     return time.perf_counter() - t
 
 

@@ -34,6 +34,7 @@ from hlpm_lammps.case import Case
 from throughput import DY, deck_of, lattice_case
 
 BIN = Path(sys.executable).parent
+TIMEOUT = 3600  # s, per subprocess: the longest here (the 1e6 fracture run) takes minutes; a hung one fails
 WORK_ATOM_STEPS = 4e8  # atom-steps per timed 2D run (~10-20 s of loop)
 DUMP_EVERY = 200  # steps per dump frame at every 2D size (the largest runs 200 steps)
 ANALYSIS_CASES = ("wave_1d_dynamic", "spall_short_flyer", "poisson_fracture_021", "nylon66_indentation",
@@ -69,7 +70,7 @@ def lmp(d, ranks=1):
     cmd = [str(BIN / "lmp"), "-in", "in.lmp", "-log", "log.bench", "-screen", "none"]
     if ranks > 1:
         cmd = [str(BIN / "mpiexec"), "-n", str(ranks)] + cmd
-    subprocess.run(cmd, cwd=d, check=True)
+    subprocess.run(cmd, cwd=d, check=True, timeout=TIMEOUT)
     text = (d / "log.bench").read_text()
     loop = sum(float(x) for x in re.findall(r"^Loop time of ([0-9.eE+-]+) on", text, re.M)
                if x)  # the deck's one run (run 0 post no has a loop of ~0)
@@ -169,7 +170,8 @@ def analysis_ratios(work, names):
         t = time.perf_counter()
         analyse(rundir)  # as hlpm run does, in the process that ran the case
         a = time.perf_counter() - t
-        p = subprocess.run([sys.executable, "-c", ANALYSE, str(rundir)], capture_output=True, text=True, check=True)
+        p = subprocess.run([sys.executable, "-c", ANALYSE, str(rundir)], capture_output=True, text=True, check=True,
+                           timeout=TIMEOUT)
         fresh = float(p.stdout.strip().splitlines()[-1])
         out[name] = {"run_s": run_s, "loop_s": result.wall_s, "analysis_s": a, "ratio": a / run_s,
                      "hlpm_analyse_fresh_process_s": fresh}
@@ -204,13 +206,13 @@ def compression_checks(work, n, steps):
     return share, loops
 
 
-PEAK = ("import resource, subprocess, sys; p = subprocess.run(sys.argv[1:]); "
+PEAK = (f"import resource, subprocess, sys; p = subprocess.run(sys.argv[1:], timeout={TIMEOUT}); "
         "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(p.returncode)")
 
 
 def measured(cmd):
     """Run cmd under a fresh Python whose only child it is: (completed process, peak RSS MB of cmd)."""
-    p = subprocess.run([sys.executable, "-c", PEAK, *cmd], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-c", PEAK, *cmd], capture_output=True, text=True, timeout=TIMEOUT + 60)
     *rest, last = p.stderr.rstrip().splitlines() or ["0"]
     p.stderr = "\n".join(rest)
     return p, float(last) / 1024  # Linux: ru_maxrss in kB

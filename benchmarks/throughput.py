@@ -25,6 +25,7 @@ from hlpm_lammps.engines.lammps import write_deck
 from hlpm_lammps.io.lammps_data import write_data
 
 BIN = Path(sys.executable).parent
+TIMEOUT = 3600  # s, per lmp run (minutes at most here); a hung one fails
 DY = math.sqrt(3) / 2 * 1e-3
 
 
@@ -49,7 +50,7 @@ def raw_lmp(deck, ranks=1):
     if ranks > 1:
         cmd = [str(BIN / "mpiexec"), "-n", str(ranks)] + cmd
     t = time.perf_counter()
-    subprocess.run(cmd, cwd=deck, check=True)
+    subprocess.run(cmd, cwd=deck, check=True, timeout=TIMEOUT)
     return time.perf_counter() - t
 
 

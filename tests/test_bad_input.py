@@ -61,7 +61,7 @@ def test_bad_thermal_values(overrides, message):
 
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
-                          env=hlpm_env(), cwd=cwd)
+                          env=hlpm_env(), cwd=cwd, timeout=300)
 
 
 @pytest.mark.parametrize("overrides,message", BAD[:3] + BAD[6:7] + BAD[8:10])

@@ -131,7 +131,7 @@ def test_spec_from_dict_paths():
 
 def test_schema_command():
     p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "schema"], capture_output=True, text=True,
-                       env=hlpm_env())
+                       env=hlpm_env(), timeout=120)
     assert p.returncode == 0, p.stderr
     schema = json.loads(p.stdout)
     from hlpm_lammps.case import json_schema

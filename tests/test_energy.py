@@ -29,6 +29,7 @@ def test_breaking_run_balances_at_the_default_dt(tmp_path):
     assert abs(_balance(tmp_path, 0.5)) < 1e-3
 
 
+@pytest.mark.slow
 def test_breaking_run_balance_is_second_order(tmp_path):
     coarse = _balance(tmp_path, 0.05)
     fine = _balance(tmp_path, 0.025)

@@ -124,7 +124,7 @@ def test_cli_export(beam_run, tmp_path):
     out, info, frames = beam_run
     path = tmp_path / "cli.extxyz"
     p = subprocess.run([str(BIN / "hlpm"), "export", str(out), "--format", "extxyz", "--out", str(path)],
-                       capture_output=True, text=True, env=hlpm_env())
+                       capture_output=True, text=True, env=hlpm_env(), timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     back = ase.io.read(path, index=":")
     assert len(back) == len(frames)
@@ -134,7 +134,7 @@ def test_cli_export(beam_run, tmp_path):
 def test_cli_export_not_a_run(tmp_path):
     for folder in (tmp_path / "missing", tmp_path):
         p = subprocess.run([str(BIN / "hlpm"), "export", str(folder), "--out", str(tmp_path / "x.extxyz")],
-                           capture_output=True, text=True, env=hlpm_env())
+                           capture_output=True, text=True, env=hlpm_env(), timeout=120)
         assert p.returncode == 2
         assert len(p.stderr.strip().splitlines()) == 1 and "hlpm: error:" in p.stderr
     assert not (tmp_path / "x.extxyz").exists()

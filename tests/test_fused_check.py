@@ -52,12 +52,13 @@ def _same(out, min_broken, rtol=1e-9):
     assert np.max(np.abs(fs["c_ekin"] + fs["c_epot"] - k)) <= rtol * np.max(np.abs(k))
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
 def test_fracture_with_contact_same_breaks(ranks, tmp_path):
     """The shrunk poisson_fracture_021 (alpha_beta, contact on, ~70 breaks), serial and on 2 ranks."""
     _same(_both(small_fracture(), tmp_path, ranks), 50)
 
 
+@pytest.mark.mpi
 def test_contact_after_breaking_on_two_ranks(tmp_path):
     """The strip driven into the wall at 60 m/s shatters near the wall (1328 breaks in 700 steps);
     with contact on, broken pairs pressed together again force rebuilds, some of them pairs across

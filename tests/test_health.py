@@ -126,7 +126,7 @@ def _run(name, out, *sets):
     args = [sys.executable, "-m", "hlpm_lammps.cli", "run", str(case_path(name)), "--out", str(out), "--quiet"]
     for s in sets:
         args += ["--set", s]
-    return subprocess.run(args, capture_output=True, text=True, env=hlpm_env())
+    return subprocess.run(args, capture_output=True, text=True, env=hlpm_env(), timeout=300)
 
 
 def test_fragments_past_the_fixed_wall_are_reported(tmp_path):
@@ -138,6 +138,7 @@ def test_fragments_past_the_fixed_wall_are_reported(tmp_path):
     assert sum("hlpm: warning: health: walls_crossed failed" in ln for ln in p.stderr.splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_quick_start_default_is_healthy(tmp_path):
     p = _run("nylon66_indentation", tmp_path / "n")
     assert p.returncode == 0 and "warning" not in p.stderr

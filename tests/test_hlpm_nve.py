@@ -57,13 +57,14 @@ def _same_run(c, tmp_path, ranks=1, split=None, between="write_restart cp.restar
     return builds
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
 def test_fracture_with_contact_and_velocity_loads(ranks, tmp_path):
     """The shrunk poisson_fracture_021: contact, two prescribed-velocity loads whose work fix
     hlpm/sum adds up every step (unseen: their power reads no velocity), ~70 breaks."""
     assert _same_run(small_fracture("outputs.series_every=20"), tmp_path, ranks) > 3
 
 
+@pytest.mark.mpi
 @pytest.mark.parametrize("split", [233, 301])
 def test_write_restart_then_pre_no_on_two_ranks(split, tmp_path):
     """The driver's checkpoint: write_restart (whose exchange may move atoms between ranks without
@@ -84,6 +85,7 @@ def test_atom_moved_between_runs(tmp_path):
     assert _same_run(c, tmp_path, split=200, between=move) > 3
 
 
+@pytest.mark.mpi
 def test_shattering_strip_rebuilds_on_two_ranks(tmp_path):
     """The strip driven into the wall at 60 m/s with contact on: some ninety rebuilds, each at
     the step LAMMPS' own check makes it, atoms crossing the ranks' boundary."""

@@ -23,7 +23,10 @@ def test_signal_stops_a_run_cleanly(engine, sig, tmp_path):
     time.sleep(1.0)
     p.send_signal(sig)
     t0 = time.time()
-    _, err = p.communicate(timeout=30)
+    try:
+        _, err = p.communicate(timeout=30)
+    finally:
+        p.kill()  # nothing once it has exited; a run that did not stop is not left behind
     assert time.time() - t0 < 3.0 + 2.0  # the chunk (~1 s), then the analysis of what was written
     assert p.returncode == 128 + sig
     lines = [ln for ln in err.strip().splitlines() if ln.startswith("hlpm:")]

@@ -66,7 +66,7 @@ def test_calibrate_impact_cases(name, e_tol):
 def test_calibrate_cli_last_line_json():
     p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "calibrate", str(case_path("wave_2d_dynamic")),
                         "--set", "interaction.law='alpha_beta'", "--set", "material.nu=0.21", "--rows", "21"],
-                       capture_output=True, text=True, env=hlpm_env())
+                       capture_output=True, text=True, env=hlpm_env(), timeout=300)
     assert p.returncode == 0, p.stderr
     last = json.loads(p.stdout.strip().splitlines()[-1])
     assert set(last) >= {"E_target_Pa", "E_measured_Pa", "nu_target", "nu_measured", "law"}

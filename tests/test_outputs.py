@@ -14,7 +14,7 @@ from hlpm_lammps.analysis.run import analyse
 from hlpm_lammps.case import Case
 from hlpm_lammps.runner import run_case, write_deck
 
-from conftest import BIN, SMALL_FRACTURE, case, case_path, hlpm_env, plate
+from conftest import BIN, SMALL_FRACTURE, case, case_path, hlpm_env, plate, run_lmp
 
 PHYSICS_KEYS = ("case", "n_particles", "n_bonds", "n_angles", "n_steps", "dt_s", "dt_stable_s", "bonds_broken")
 
@@ -57,8 +57,7 @@ def test_plain_lmp_gives_same_summary(driver_run, tmp_path):
     deck = tmp_path / "deck"
     write_deck(case("wave_2d_dynamic"), deck)
     assert (deck / "in.lmp").read_text() == (out / "in.lmp").read_text()
-    p = subprocess.run([str(BIN / "lmp"), "-in", "in.lmp"], cwd=deck, capture_output=True, text=True, env=hlpm_env())
-    assert p.returncode == 0, p.stdout[-2000:]
+    run_lmp(deck)
     s = analyse(deck)
     for key in PHYSICS_KEYS:
         assert s[key] == summary[key], key
@@ -73,10 +72,9 @@ def _serial_and_two_ranks(c, tmp_path):
     for n in (1, 2):
         d = tmp_path / f"np{n}"
         write_deck(c, d)
-        cmd = [str(BIN / "lmp"), "-in", "in.lmp"] if n == 1 else [str(BIN / "mpiexec"), "-n", "2", str(BIN / "lmp"), "-in", "in.lmp"]
-        p = subprocess.run(cmd, cwd=d, capture_output=True, text=True, env=hlpm_env())
-        assert p.returncode == 0, p.stdout[-2000:]
-        assert ("2 MPI processor grid" in p.stdout or "by 2 by" in p.stdout or "2 by 1" in p.stdout) == (n == 2)
+        run_lmp(d, n)
+        log = (d / "log.lammps").read_text()
+        assert ("2 MPI processor grid" in log or "by 2 by" in log or "2 by 1" in log) == (n == 2)
         res[n] = analyse(d)
     return res
 
@@ -110,7 +108,7 @@ def test_mpiexec_hlpm_run_matches_serial(tmp_path):
         cmd = [str(BIN / "hlpm"), "run", str(case_path("wave_1d_dynamic")), "--out", str(out), "--quiet", *sets]
         if n == 2:
             cmd = [str(BIN / "mpiexec"), "-n", "2", *cmd]
-        p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env())
+        p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env(), timeout=300)
         assert p.returncode == 0, p.stderr[-2000:]
         outs[n] = json.loads(p.stdout.strip().splitlines()[-1])
     assert json.loads((tmp_path / "np2" / "engine.json").read_text())["mpi_ranks"] == 2
@@ -124,7 +122,8 @@ def test_mpiexec_hlpm_run_matches_serial(tmp_path):
 
 
 def test_cli_info_reports_mpi():
-    p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "info"], capture_output=True, text=True, env=hlpm_env())
+    p = subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", "info"], capture_output=True, text=True, env=hlpm_env(),
+                       timeout=120)
     assert p.returncode == 0
     info = json.loads(p.stdout)
     assert info["mpi_support"] is True
@@ -150,7 +149,7 @@ def test_mpiexec_fracture_with_angles_and_contact_matches_serial(tmp_path):
         cmd += [a for s in SMALL_FRACTURE for a in ("--set", s)]
         if n == 2:
             cmd = [str(BIN / "mpiexec"), "-n", "2", *cmd]
-        p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env())
+        p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env(), timeout=300)
         assert p.returncode == 0, p.stderr[-2000:]
         outs[n] = json.loads(p.stdout.strip().splitlines()[-1])
     assert outs[1]["bonds_broken"] > 50 and outs[1]["n_angles"] > 0

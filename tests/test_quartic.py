@@ -1,8 +1,6 @@
 """``bond_style quartic`` as an axial law: mapping, forces against LAMMPS, its restrictions, and
 its decks in micrometres (the LJ core it adds has sigma = 1 length unit)."""
 
-import subprocess
-
 import numpy as np
 import pytest
 
@@ -15,7 +13,7 @@ from hlpm_lammps.engines import lammps as lmp_engine
 from hlpm_lammps.io.deck import render
 from hlpm_lammps.runner import run_case, write_deck
 
-from conftest import BIN, case, hlpm_env, model
+from conftest import case, model, run_lmp
 
 K_BOND, R0, EPS = 2.6e6, 1e-3, 0.02
 Q = ("interaction.law='quartic'",)
@@ -70,7 +68,8 @@ def test_quartic_forces_match_lammps(tmp_path):
 
 @pytest.mark.parametrize("name,overrides", [
     ("wave_1d_dynamic", ("loads.0.stress=-40.0e6",)),
-    ("wave_2d_kinematic", (STRIP16, "loads.0.velocity=[-20.0, 0.0]", "interaction.contact=true")),
+    pytest.param("wave_2d_kinematic", (STRIP16, "loads.0.velocity=[-20.0, 0.0]", "interaction.contact=true"),
+                 marks=pytest.mark.slow),
 ])
 def test_quartic_breaking_identical_on_both_engines(name, overrides, tmp_path):
     """Pulled chain; 16-row strip pulled at 20 m/s with post-fracture contact (special_bonds 1 1 1:
@@ -86,6 +85,7 @@ def test_quartic_breaking_identical_on_both_engines(name, overrides, tmp_path):
     assert sl["energy"]["released_by_breaks_J"] == pytest.approx(sr["energy"]["released_by_breaks_J"], rel=0.05)
 
 
+@pytest.mark.slow
 def test_quartic_deck_in_micrometres_runs_with_plain_lmp(tmp_path):
     """`hlpm deck` + `lmp -in` + `hlpm analyse` (which converts the micrometre outputs to SI) gives
     the driver's summary."""
@@ -96,8 +96,7 @@ def test_quartic_deck_in_micrometres_runs_with_plain_lmp(tmp_path):
     text = (deck / "in.lmp").read_text()
     assert "bond_style      quartic" in text and "special_bonds   lj/coul 1 1 1" in text and "bond/break" not in text
     assert "lengths in units of 1e-06 m" in text
-    p = subprocess.run([str(BIN / "lmp"), "-in", "in.lmp"], cwd=deck, capture_output=True, text=True, env=hlpm_env())
-    assert p.returncode == 0, p.stdout[-2000:]
+    run_lmp(deck)
     s = analyse(deck)
     assert s["bonds_broken"] == s_drv["bonds_broken"] > 0
     assert s["energy"]["final_J"] == pytest.approx(s_drv["energy"]["final_J"], rel=1e-9)

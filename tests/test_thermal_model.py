@@ -273,7 +273,7 @@ def test_thermal_run_resumes_as_an_uninterrupted_one(engine, monkeypatch, tmp_pa
         from conftest import BIN, hlpm_env
 
         p = subprocess.run([str(BIN / "hlpm"), "resume", str(tmp_path / "cut"), "--quiet"], capture_output=True,
-                           text=True, env=hlpm_env())
+                           text=True, env=hlpm_env(), timeout=300)
         assert p.returncode == 0, p.stderr[-2000:]
         again = json.loads((tmp_path / "cut" / "summary.json").read_text())
     else:

@@ -82,6 +82,7 @@ def test_cli_verify_exits_1_on_a_real_difference(perturbed_runs, monkeypatch, ca
     assert "a real difference" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_roundoff_chaos_passes_past_the_horizon(tmp_path):
     """poisson_fracture_033 cut to 1600 steps: the engines' whole-field difference crosses the
     limit (round-off grown among detached fragments) while their breaks stay identical, and the
@@ -97,7 +98,7 @@ SMALL = [arg for over in SMALL_FRACTURE for arg in ("--set", over)]
 def _hlpm_verify(*args, tmpdir):
     env = hlpm_env() | {"TMPDIR": str(tmpdir)}
     cmd = [str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), "--quiet", *SMALL, *args]
-    return subprocess.run(cmd, capture_output=True, text=True, env=env)
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
 
 
 def test_cli_verify_exit_0_and_json(verified, tmp_path):
