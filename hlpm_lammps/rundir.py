@@ -75,7 +75,7 @@ def check_outdir(outdir, case, overwrite=False):
 # outputs left unconverted otherwise)
 STALE = ("summary.json", "results.h5", "series.dat", "dump.lammpstrj", "bonds.dump", "broken_bonds.dat", "engine.json",
          "data.lmp", "in.lmp", "log.lammps", "bonds.table", SI_MARKER, "fracture_density.png", "load_time.png",
-         "load_deflection.png", "crack_tips.png", "hlpm_break.so")
+         "load_deflection.png", "crack_tips.png", "hlpmplugin.so", "hlpm_break.so")  # the plugin of a --with-plugin deck (hlpm_break.so: older versions copied it into every run)
 RUN_OUTPUTS = ("series.dat", "dump.lammpstrj", "summary.json")  # a folder with any of them holds a run
 
 
