@@ -89,6 +89,7 @@ create_atoms 1 single 0 0 0
 create_atoms 1 single 1 0 0
 create_atoms 1 single 2 0 0
 mass 1 1.0
+special_bonds lj/coul 0 1 1
 """
 
 
@@ -237,3 +238,38 @@ def test_no_compiler_is_one_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))
     with pytest.raises(build.BuildError, match="needs a C\\+\\+17 compiler: none found"):
         build.compiler()
+
+
+def test_settings_changed_between_runs_are_errors_not_crashes(tmp_path):
+    """neigh_modify check no or delay 2 between two runs of fix hlpm/nve rebuild: one error (check
+    no freed the positions at the last build, which its first step reads: a segfault before)."""
+    base = HEAD + "bond_style harmonic\nbond_coeff * 1.0 1.0\nneigh_modify every 1 delay 0 check yes\nfix i all hlpm/nve rebuild\nrun 2\n"
+    for change in ("neigh_modify check no", "neigh_modify delay 2"):
+        done = _lmp(tmp_path, base + change + "\nrun 2\n")
+        assert done.returncode not in (0, -11, 139) and "neigh_modify every 1 delay 0 check yes" in done.stdout, (
+            change, done.returncode, done.stdout[-1500:])
+
+
+def test_minimize_keeps_its_own_rebuilds(tmp_path):
+    """minimize sets neigh_modify every 1 itself before the fixes' init; fix hlpm/nve rebuild
+    (defined, but not integrating then) leaves it so: the minimizer rebuilds as with fix nve."""
+    deck = HEAD.replace("create_atoms 1 single 2 0 0\n", "create_atoms 1 single 2.6 0 0\n") + (
+        "bond_style harmonic\nbond_coeff * 1.0 1.0\ncreate_bonds single/bond 1 1 2\ncreate_bonds single/bond 1 2 3\n"
+        "neighbor 0.3 bin\nneigh_modify every 1 delay 0 check yes\nfix i all {}\nminimize 0 1e-12 1000 10000\n")
+    builds = {}
+    for fix in ("nve", "hlpm/nve rebuild"):
+        done = _lmp(tmp_path, deck.format(fix))
+        assert done.returncode == 0, done.stdout[-1500:]
+        builds[fix] = int(re.findall(r"Neighbor list builds = (\d+)", done.stdout)[-1])
+    assert builds["nve"] > 0 and builds["hlpm/nve rebuild"] == builds["nve"], builds
+
+
+def test_an_unusable_plugin_is_not_auto_loaded(copied, capsys):
+    """The entry point hands lmp the folder only once the checks pass; else a line and a folder
+    that does not exist (lmp then starts without the hlpm/ styles)."""
+    assert native.plugin_dir() == str(copied)
+    (copied / native.LIBRARY).write_bytes((copied / native.LIBRARY).read_bytes() + b"\0")
+    native.plugin_path.cache_clear()
+    folder = native.plugin_dir()
+    assert folder != str(copied) and not Path(folder).exists()
+    assert "not the library its build made" in capsys.readouterr().err

@@ -9,9 +9,9 @@ into absolute paths in the run folder (:func:`in_folder`).  in.lmp itself keeps 
 import re
 from pathlib import Path
 
-from ..errors import CaseError
 from ..laws import TABLE_FILE
 from .deck import BREAK_LOG, CHECKPOINT, RESUMED_SERIES
+from .paths import lammps_path  # noqa: F401 (the driver imports it from here too)
 from .thermal_deck import ATOMS_FILE
 
 LOG = "log.lammps"
@@ -21,20 +21,6 @@ DECK_FILES = ("data.lmp", "series.dat", "dump.lammpstrj", "bonds.dump", BREAK_LO
 _NAMED = re.compile(r"(?<=\s)(?:\./)?(" + "|".join(re.escape(f) for f in sorted(DECK_FILES, key=len, reverse=True))
                     + r")(?=\s|$)")
 _PLUGIN = re.compile(r"^(\s*plugin\s+load\s+)(?:\./)?([^\s/]+)(?=\s|$)")  # plugin load FILE, a file of the folder
-
-
-def lammps_path(path):
-    """path as one LAMMPS command argument: absolute and quoted (LAMMPS substitutes no variable
-    and sees no comment inside quotes, and takes spaces as part of the word).  CaseError for a
-    path no quoting keeps whole (both quote characters) or that LAMMPS' dump reads as a pattern
-    (``*``: one file per step, ``%``: one per rank)."""
-    text = str(Path(path).resolve())
-    bad = [c for c in "*%\n" if c in text]
-    if bad or ('"' in text and "'" in text):
-        raise CaseError(f"{text}: LAMMPS cannot name this path in a command (it holds {bad or 'both quotes'}); "
-                        "choose a run folder without them")
-    quote = "'" if '"' in text else '"'
-    return f"{quote}{text}{quote}"
 
 
 def in_folder(text, folder):

@@ -11,6 +11,7 @@ folder, in a folder that only its owner (or root) can write.  Any mismatch is a 
 says what to run; nothing is built at run time.
 """
 
+import hashlib
 import json
 import os
 import stat
@@ -29,7 +30,17 @@ REBUILD = "pip install -e . (or python -m hlpm_lammps.native)"
 
 def plugin_dir():
     """This folder, for the lammps.plugins entry point (the lmp launcher adds it to
-    LAMMPS_PLUGIN_PATH); a str, and never an error: the launcher calls it on every start."""
+    LAMMPS_PLUGIN_PATH and LAMMPS loads its *plugin.so), once :func:`plugin_path`'s checks pass;
+    else the reason on stderr and a folder that does not exist, so that lmp starts without the
+    plugin (its hlpm/ styles are then unknown).  A str, never an exception: the launcher calls
+    it on every start."""
+    try:
+        plugin_path()
+    except CaseError as err:
+        import sys
+
+        print(f"hlpm_lammps: not loading the LAMMPS plugin: {err}", file=sys.stderr)
+        return str(HERE / "not-loaded")
     return str(HERE)
 
 
@@ -66,12 +77,22 @@ def plugin_path():
         raise CaseError(f"the LAMMPS plugin was built against other LAMMPS headers than those installed: run {REBUILD}")
     if record["sources_sha256"] != sources_hash(HERE):
         raise CaseError(f"the LAMMPS plugin's sources in {HERE} changed since it was built: run {REBUILD}")
+    if record.get("library_sha256") != hashlib.sha256(lib.read_bytes()).hexdigest():
+        raise CaseError(f"{lib} is not the library its build made (it was replaced since): run {REBUILD}")
     return lib
 
 
 def load_into(lmp):
-    """Load the plugin into a LAMMPS instance (the driver's; an ``lmp`` process has it already)."""
-    lmp.command(f"plugin load {plugin_path()}")
+    """Load the plugin into a LAMMPS instance made by this process, unless LAMMPS loaded it at
+    its start (``import lammps`` runs the lammps.plugins entry points, which set
+    LAMMPS_PLUGIN_PATH); CaseError if LAMMPS then lacks its styles."""
+    from ..io.paths import lammps_path
+
+    path = plugin_path()  # (checked even where LAMMPS has loaded it at its start, from the entry point)
+    if not lmp.has_style("fix", "hlpm/nve"):
+        lmp.command(f"plugin load {lammps_path(path)}")
+    if not lmp.has_style("fix", "hlpm/nve"):
+        raise CaseError(f"LAMMPS did not take the plugin {plugin_path()}: it has no fix hlpm/nve")
 
 
 def copy_plugin(outdir):

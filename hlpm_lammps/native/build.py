@@ -70,10 +70,12 @@ def compiler_version(cxx):
     return done.stdout.splitlines()[0].strip() if done.returncode == 0 and done.stdout else "unknown"
 
 
-def tree_hash(folder, patterns):
-    """sha256 over the names and bytes of the files under folder matching patterns, in name order."""
+def tree_hash(folder, patterns, recursive=True):
+    """sha256 over the names and bytes of the files of folder (and its subfolders, if recursive)
+    matching patterns, in name order."""
     h = hashlib.sha256()
-    for p in sorted({p for pat in patterns for p in Path(folder).rglob(pat) if p.is_file()}):
+    find = Path(folder).rglob if recursive else Path(folder).glob
+    for p in sorted({p for pat in patterns for p in find(pat) if p.is_file()}):
         h.update(p.relative_to(folder).as_posix().encode() + b"\0" + p.read_bytes())
     return h.hexdigest()
 
@@ -83,7 +85,8 @@ def headers_hash(lammps=None):
 
 
 def sources_hash(folder=HERE):
-    return tree_hash(folder, SOURCES)
+    """The plugin's sources: this folder's files alone (a CMake build tree below it is not one)."""
+    return tree_hash(folder, SOURCES, recursive=False)
 
 
 def _tool(name):
@@ -91,7 +94,8 @@ def _tool(name):
     scripts = Path(sys.executable).parent
     path = scripts / name if (scripts / name).exists() else shutil.which(name)
     if not path:
-        raise BuildError(f"{name} not found (pip installs it from pyproject.toml's build requirements)")
+        raise BuildError(f"{name} not found: pip installs it from pyproject.toml's build requirements "
+                         f"(with --no-build-isolation, install cmake, ninja, lammps and mpich first)")
     return str(path)
 
 
@@ -124,6 +128,8 @@ def build(outdir, workdir, log=sys.stderr):
         "compiler_version": compiler_version(cxx),
         "flags": [f for f in flags if f.startswith(("-O", "-f", "-std", "-D"))],
         "sources_sha256": sources_hash(),
+        "library_sha256": hashlib.sha256(target.read_bytes()).hexdigest(),
+        "mpich_version": importlib.metadata.version("mpich"),
     }
     (outdir / RECORD).write_text(json.dumps(record, indent=1) + "\n")
     print(f"hlpm-lammps: built {target} ({record['compiler_version']}, LAMMPS {record['lammps_version']})", file=log)

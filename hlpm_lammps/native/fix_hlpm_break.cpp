@@ -149,7 +149,12 @@ int FixHlpmBreak::setmask()
 
 void FixHlpmBreak::init()
 {
+  if (!force->bond) error->all(FLERR, "fix hlpm/break needs a bond style");
   HLPM::refuse_hybrid(lmp, STYLE);
+  if (force->special_lj[2] != 1.0 || force->special_lj[3] != 1.0 || force->special_coul[2] != 1.0 ||
+      force->special_coul[3] != 1.0)
+    error->all(FLERR, "fix hlpm/break needs special_bonds weights of 1 for 1-3 and 1-4 neighbours (it edits the 1-2 "
+               "lists alone)");
   thermal = dynamic_cast<BondHlpmThermal *>(force->bond);
   fused = dynamic_cast<BondHlpmHarmonic *>(force->bond);
   if (fused && contactsq >= cutsq)  // a pair broken at the force pass would be in contact at once

@@ -73,7 +73,7 @@
 // Burning and compression keep their place in post_integrate, so with several bond types every
 // type's burning and compression now come before the first type's stretch check: the same bonds
 // break, but an angle on bonds of two types removed at one check may be counted in another
-// fix's [4] and [3] (the totals are the same).//
+// fix's [4] and [3] (the totals are the same).
 // The bond and angle styles must be single styles (bond_style hybrid keeps its own copies of the
 // bond list, in which a removed bond would go on pulling): init() refuses hybrid.
 

@@ -62,9 +62,9 @@ void FixHlpmNve::init()
     if (domain->box_change && (domain->xperiodic || domain->yperiodic || (!flat && domain->zperiodic)))
       error->all(FLERR, "fix hlpm/nve rebuild: a periodic box that changes needs LAMMPS' own check (fix nve)");
     bool taken = deck_every && neighbor->every == NEVER;
-    if (!taken && (neighbor->every != 1 || neighbor->delay != 0 || !neighbor->dist_check))
+    if ((!taken && neighbor->every != 1) || neighbor->delay != 0 || !neighbor->dist_check)
       error->all(FLERR, "fix hlpm/nve rebuild makes the decisions of neigh_modify every 1 delay 0 check yes, which the "
-                 "deck must set (it has every {} delay {} check {})", neighbor->every, neighbor->delay,
+                 "deck must set (it has every {} delay {} check {})", taken ? 1 : neighbor->every, neighbor->delay,
                  neighbor->dist_check ? "yes" : "no");
     if (neighbor->includegroup)
       error->all(FLERR, "fix hlpm/nve rebuild: no neigh_modify include (its check covers the group's atoms only)");
@@ -73,7 +73,10 @@ void FixHlpmNve::init()
         error->all(FLERR, "fix hlpm/nve rebuild: fix {} moves atoms too, which the bound on the drift does not see",
                    modify->fix[i]->id);
     if (!taken) deck_every = neighbor->every;
-    neighbor->every = NEVER;  // (modify->init() runs before neighbor->init(), which reads it)
+    // a run: this fix decides (modify->init() runs before neighbor->init(), which reads every);
+    // minimize, PRD, NEB and the like set every themselves (they save and force it before
+    // modify->init(), and this fix's initial_integrate does not run for them): left as they set it
+    if (update->whichflag == 1) neighbor->every = NEVER;
   }
   watched.clear();  // (an unseen ID that names no fix, yet, is no error: it can only cost a pass)
   for (int i = 0; i < modify->nfix; ++i) {

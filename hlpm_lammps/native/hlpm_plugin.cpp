@@ -30,14 +30,19 @@ typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
 
 namespace {
 
-template <class T> void *fix_creator(LAMMPS *lmp, int argc, char **argv)
+template <class T> Fix *fix_creator(LAMMPS *lmp, int argc, char **argv)
 {
-  return (void *) new T(lmp, argc, argv);
+  return new T(lmp, argc, argv);
 }
 
-template <class T> void *style_creator(LAMMPS *lmp)
+template <class T> Bond *bond_creator(LAMMPS *lmp)
 {
-  return (void *) new T(lmp);
+  return new T(lmp);
+}
+
+template <class T> Angle *angle_creator(LAMMPS *lmp)
+{
+  return new T(lmp);
 }
 
 }    // namespace
@@ -71,16 +76,16 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   p.style = "bond";
   p.name = "hlpm/thermal";
   p.info = "harmonic bond whose rest length follows its temperature (hlpm_lammps)";
-  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<BondHlpmThermal>;
+  p.creator.v1 = (lammpsplugin_factory1 *) &bond_creator<BondHlpmThermal>;
   (*reg)(&p, lmp);
   p.name = "hlpm/harmonic";
   p.info = "bond_style harmonic with fix hlpm/break's stretch check in its force pass (hlpm_lammps)";
-  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<BondHlpmHarmonic>;
+  p.creator.v1 = (lammpsplugin_factory1 *) &bond_creator<BondHlpmHarmonic>;
   (*reg)(&p, lmp);
 
   p.style = "angle";
   p.name = "hlpm/cosine";
   p.info = "angular spring K (cos theta - cos theta0)^2 (hlpm_lammps)";
-  p.creator.v1 = (lammpsplugin_factory1 *) &style_creator<AngleHlpmCosine>;
+  p.creator.v1 = (lammpsplugin_factory1 *) &angle_creator<AngleHlpmCosine>;
   (*reg)(&p, lmp);
 }
