@@ -275,12 +275,14 @@ class Run:
         analyse(self.path, engine=engine)
         return Run(self.path, result=self.result, check=False)
 
-    def resume(self, progress=True):
+    def resume(self, progress=True, keep_checkpoints=False):
         """Continue the run from its checkpoint on the engine that wrote it, then analyse it
-        (``hlpm resume``); returns a new Run of the folder.  Under mpiexec as :func:`run`."""
+        (``hlpm resume``); returns a new Run of the folder (a complete run: nothing runs).
+        CaseError when the checkpoint was written for another case.toml, model or build.
+        Under mpiexec as :func:`run`."""
         from .runner import resume_case
 
-        _, result = resume_case(self.path, progress=progress)
+        _, result = resume_case(self.path, progress=progress, keep_checkpoints=keep_checkpoints)
         return Run(self.path, result=result, check=False)
 
     def report(self, out=None):

@@ -3,22 +3,90 @@
 checkpoint.json names the engine, the step the checkpoint holds and the engine's own state
 besides its state file: LAMMPS' restart file checkpoint.restart (positions, velocities, bonds,
 angles, i_nb0, fix hlpm/break's counts and energy, fix hlpm/sum's work); the reference engine's
-checkpoint.pkl (its whole integrator state).
+checkpoint.pkl (its whole integrator state).  It also pins what it was written for (:func:`pin`):
+the run folder's case.toml, the model built from it, the engine and its build; ``hlpm resume``
+refuses a checkpoint whose pin differs from what it would run now (:func:`check_pin`).
 """
 
+import hashlib
 import json
 import os
 from pathlib import Path
 
+import numpy as np
+
 from .errors import CaseError
 
 FILE = "checkpoint.json"
+STATE_FILES = ("checkpoint.restart", "checkpoint.restart.new", "checkpoint.pkl", "checkpoint.pkl.tmp", "in.resume.lmp")
 
 
-def write(outdir, engine, step, wall_s, **state):
+def model_fingerprint(model):
+    """sha256 of what a model runs: its particles, bonds and angles (positions, bodies, types) and
+    model.json's content (constants, loads, steps, dt, outputs)."""
+    from .rundir import model_info
+
+    h = hashlib.sha256()
+    for a in (model.positions, model.body, model.bonds, model.bond_type, model.angles, model.angle_type):
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode() + a.tobytes())
+    h.update(json.dumps(model_info(model), sort_keys=True, default=str).encode())
+    return h.hexdigest()
+
+
+def build(engine):
+    """The versions a checkpoint's state depends on: hlpm_lammps, numpy, and for LAMMPS its
+    version and the plugin's sources."""
+    from importlib.metadata import version
+
+    from . import __version__
+
+    out = {"hlpm_lammps": __version__, "numpy": np.__version__}
+    if engine == "lammps":
+        from . import native
+
+        out |= {"lammps": version("lammps"), "plugin_sources_sha256": (native.build_record() or {}).get("sources_sha256")}
+    return out
+
+
+def pin(outdir, model, engine):
+    """What this run's checkpoints are written for: case.toml's sha256 (the resolved case the run
+    folder holds), the model's fingerprint, the engine and its build."""
+    case = hashlib.sha256((Path(outdir) / "case.toml").read_bytes()).hexdigest()
+    return {"case_sha256": case, "model_sha256": model_fingerprint(model), "engine": engine, "build": build(engine)}
+
+
+def check_pin(outdir, saved, model):
+    """CaseError naming every difference between the checkpoint's pin and the run that resume
+    would continue now (case.toml edited, another model, engine or build)."""
+    pinned = saved.get("pin")
+    if not pinned:
+        raise CaseError(f"{outdir}: its checkpoint does not say what case, model and build it was written for "
+                        "(an older hlpm_lammps wrote it), so resuming it could not be checked; run the case again")
+    now = pin(outdir, model, pinned["engine"])
+    what = []
+    if now["case_sha256"] != pinned["case_sha256"]:
+        what.append("case.toml was edited since the checkpoint was written")
+    elif now["model_sha256"] != pinned["model_sha256"]:
+        what.append("the model built from case.toml is not the one the checkpoint holds")
+    what += [f"{k} {pinned['build'].get(k)} then, {v} now" for k, v in now["build"].items() if pinned["build"].get(k) != v]
+    if what:
+        raise CaseError(f"{outdir}: hlpm resume refused: " + "; ".join(what) + " (run it again, with --overwrite)")
+
+
+def clear(outdir):
+    """A finished run's checkpoint files removed (checkpoint.json last)."""
+    for name in STATE_FILES + (FILE,):
+        p = Path(outdir) / name
+        if p.exists():
+            p.unlink()
+
+
+def write(outdir, engine, step, wall_s, pin=None, **state):
+    """checkpoint.json, written after the engine's state file (pin: :func:`pin`'s, the run's)."""
     path = Path(outdir) / FILE
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps({"engine": engine, "step": step, "wall_s": wall_s, **state}, indent=2) + "\n")
+    tmp.write_text(json.dumps({"engine": engine, "step": step, "wall_s": wall_s, "pin": pin, **state}, indent=2) + "\n")
     os.replace(tmp, path)
 
 

@@ -35,6 +35,8 @@ def cmd_run(args):
     case = _case(args)
     install()
     options = {"checkpoint_every": args.checkpoint_every} if args.checkpoint_every else {}
+    if args.keep_checkpoints:
+        options["keep_checkpoints"] = True
     out = Path(args.out) if args.out else default_outdir(case)
     try:
         r = run(case, engine=args.engine, out=out, progress=not args.quiet, overwrite=args.overwrite,
@@ -50,7 +52,7 @@ def cmd_resume(args):
 
     install()
     try:
-        r = Run.open(args.dir).resume(progress=not args.quiet)
+        r = Run.open(args.dir).resume(progress=not args.quiet, keep_checkpoints=args.keep_checkpoints)
     except Interrupted as exc:
         return _interrupted(exc, Path(args.dir)) if _mpi.env_rank() == 0 else exc.exit_code
     return _done(r, args.dir)
@@ -190,6 +192,17 @@ def cmd_schema(args):
     return 0
 
 
+def _steps(text):
+    """A positive step count (argparse type: anything else is one usage error, exit 2)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of steps")
+    return n
+
+
 def parser():
     p = argparse.ArgumentParser(prog="hlpm", description="Hybrid Lattice Particle Modelling on LAMMPS (SI units)")
     p.add_argument("--version", action="version", version=f"hlpm_lammps {__version__}")
@@ -206,8 +219,10 @@ def parser():
     r.add_argument("--out", help="run directory (default runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--overwrite", action="store_true", help="replace a run already in --out (its outputs are removed first)")
-    r.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS",
+    r.add_argument("--checkpoint-every", type=_steps, default=0, metavar="STEPS",
                    help="also write a checkpoint every STEPS steps (one is always written when a signal stops the run)")
+    r.add_argument("--keep-checkpoints", action="store_true",
+                   help="leave the checkpoint files in the run folder when the run ends (else they are removed)")
     r.add_argument("--allow-large", action="store_true",
                    help="run past the step ceiling and the memory and disk estimates (docs/design.md#cost-estimate)")
     r.set_defaults(func=cmd_run)
@@ -215,6 +230,8 @@ def parser():
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint (same engine, same result)")
     rs.add_argument("dir", help="run directory holding checkpoint.json")
     rs.add_argument("--quiet", action="store_true", help="no progress bar")
+    rs.add_argument("--keep-checkpoints", action="store_true",
+                    help="leave the checkpoint files in the run folder when the run ends (else they are removed)")
     rs.set_defaults(func=cmd_resume)
 
     d = sub.add_parser("deck", help="write data.lmp + in.lmp that `lmp -in in.lmp` runs unchanged")

@@ -30,10 +30,12 @@ def checked_model(case, outdir, allow_large=False, progress=True):
     return model
 
 
-def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False, allow_large=False, **options):
+def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False, allow_large=False,
+             keep_checkpoints=False, **options):
     """Build, run and analyse ``case``; returns (summary dict or None on ranks > 0, Result).
     overwrite: replace a run already in outdir (else CaseError); allow_large: past budget.py's
-    limits; options: the engine's own (LAMMPS: chunks, timing, perturb)."""
+    limits; keep_checkpoints: leave a finished run's checkpoint files (else removed); options:
+    the engine's own (LAMMPS: chunks, timing, perturb, checkpoint_every)."""
     outdir = Path(outdir) if outdir is not None else default_outdir(case)
     rank, size = _mpi.env_rank(), _mpi.env_size()
     if engine == "reference" and size > 1:
@@ -48,37 +50,54 @@ def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False,
         _mpi.barrier()
         return None, result
     try:
-        summary = _finish(engine, outdir, result)
+        summary = _finish(engine, outdir, result, keep_checkpoints)
     finally:
         _mpi.barrier()
     return summary, result
 
 
-def resume_case(outdir, progress=True):
+def resume_case(outdir, progress=True, keep_checkpoints=False):
     """``hlpm resume``: continue the run in outdir from its checkpoint on the engine that wrote
-    it, then analyse it; returns (summary or None on ranks > 0, Result)."""
+    it, then analyse it; returns (summary or None on ranks > 0, Result, or None when the run was
+    complete already: nothing runs then).  CaseError when the checkpoint was written for another
+    case.toml, model, engine or build (checkpoints.check_pin)."""
+    import json
     import tomllib
 
+    from . import checkpoints
     from .case import Case
-    from .checkpoints import read
     from .rundir import require_rundir
 
     outdir = require_rundir(outdir)
-    _, saved = read(outdir)
+    done = outdir / "summary.json"
+    if done.exists():  # (prepare removes it at a run's start; an interrupted run's says complete: false)
+        summary = json.loads(done.read_text())
+        if summary.get("complete"):
+            if _mpi.env_rank() == 0:
+                print(f"hlpm resume: {outdir} is complete (step {summary.get('last_step')} of {summary.get('n_steps')}); "
+                      "nothing to resume", file=sys.stderr)
+            return summary, None
+    _, saved = checkpoints.read(outdir)
     case = Case.from_dict(tomllib.loads((outdir / "case.toml").read_text()))
     model = build_model(case)
+    checkpoints.check_pin(outdir, saved, model)
     result = get_engine(saved["engine"]).run(model, outdir, progress=progress, resume=True)
     if result.rank != 0:
         _mpi.barrier()
         return None, result
     try:
-        summary = _finish(saved["engine"], outdir, result)
+        summary = _finish(saved["engine"], outdir, result, keep_checkpoints)
     finally:
         _mpi.barrier()
     return summary, result
 
 
-def _finish(engine, outdir, result):
+def _finish(engine, outdir, result, keep_checkpoints=False):
+    """A finished run's engine.json, its checkpoint files removed (unless kept), its analysis."""
+    from . import checkpoints
+
+    if not keep_checkpoints:
+        checkpoints.clear(outdir)
     atomic_write_json(
         outdir / "engine.json",
         {"engine": engine, "driver": "python", "wall_s": result.wall_s, "mpi_ranks": result.mpi_ranks},

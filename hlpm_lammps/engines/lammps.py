@@ -62,16 +62,21 @@ CHUNK_S = 1.0  # wall seconds a chunk of the run aims at (progress bar, interrup
 FIRST_CHUNK = 20  # steps of the first chunk, which measures the rate
 
 
-def _targets(model, n_total, chunks, start=0):
+def _targets(model, n_total, chunks, start=0, every=0):
     """The steps at which the driver stops, as a generator (send nothing; it times each chunk):
     ``chunks`` equal pieces when given (benchmarks), else chunks of about CHUNK_S of wall time,
-    their length decided on rank 0 and broadcast (every rank must run the same commands)."""
+    their length decided on rank 0 and broadcast (every rank must run the same commands); with
+    ``every`` (the checkpoint interval), every multiple of it is a stop too."""
     if chunks:
-        yield from (int(t) for t in np.unique(np.linspace(start, n_total, min(chunks, n_total - start) + 1).round())[1:])
+        ends = np.linspace(start, n_total, min(chunks, n_total - start) + 1).round()
+        marks = np.arange((start // every + 1) * every, n_total, every) if every else []
+        yield from (int(t) for t in np.unique(np.concatenate([ends, marks]))[1:])
         return
     done, steps = start, min(FIRST_CHUNK, n_total - start)
     while done < n_total:
         target = min(n_total, done + steps)
+        if every:
+            target = min(target, (done // every + 1) * every)
         t0 = time.perf_counter()
         yield int(target)
         took = time.perf_counter() - t0
@@ -80,12 +85,13 @@ def _targets(model, n_total, chunks, start=0):
         done = target
 
 
-def _checkpoint(lmp, outdir, step, wall, rank):
-    """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it."""
+def _checkpoint(lmp, model, outdir, step, wall, rank):
+    """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it,
+    pinned to the run's case, model and build (checkpoints.pin)."""
     lmp.command(f"write_restart {lammps_path(outdir / (CHECKPOINT + '.new'))}")
     if rank == 0:
         os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
-        checkpoints.write(outdir, "lammps", step, wall)
+        checkpoints.write(outdir, "lammps", step, wall, pin=checkpoints.pin(outdir, model, "lammps"))
 
 
 def _final_state(lmp, model):
@@ -112,8 +118,8 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
     breakdown (Pair, Bond, Neigh, Comm, ...) after every chunk (benchmarks/fracture_phase.py).
     perturb: move every particle at random by up to this many r0 per axis before the run (the
     round-off twin of ``hlpm verify``).  checkpoint_every: write a checkpoint (checkpoint.restart
-    and checkpoint.json) at the first chunk end past every multiple of this many steps (0:
-    only when interrupted).  resume: continue from outdir's checkpoint (checkpoints.py)."""
+    and checkpoint.json) at every multiple of this many steps (a chunk ends there; 0: only when
+    interrupted).  resume: continue from outdir's checkpoint (checkpoints.py)."""
     outdir = Path(outdir).resolve()
     start, saved = (0, {}) if not resume else checkpoints.read(outdir, "lammps")
     lmp = new_lammps()
@@ -145,16 +151,14 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
                    disable=not progress or rank != 0, mininterval=0.5)
         t0 = time.perf_counter() - saved.get("wall_s", 0.0)
         pre = "yes"
-        last_checkpoint = start
-        for target in _targets(model, n_total, chunks, start):
+        for target in _targets(model, n_total, chunks, start, checkpoint_every):
             lmp.command(f"run {target} upto start 0 stop {n_total} pre {pre} post {'yes' if timing else 'no'}")
             pre = "no"
             bar.update(int(target) - bar.n)
             stop = _mpi.bcast(interrupts.requested())
-            due = checkpoint_every and target // checkpoint_every > last_checkpoint // checkpoint_every
+            due = checkpoint_every and target % checkpoint_every == 0
             if (stop or due) and target < n_total:
-                _checkpoint(lmp, outdir, int(target), time.perf_counter() - t0, rank)
-                last_checkpoint = target
+                _checkpoint(lmp, model, outdir, int(target), time.perf_counter() - t0, rank)
             if stop and target < n_total:
                 bar.close()
                 lmp.command("log none")

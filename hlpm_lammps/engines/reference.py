@@ -161,7 +161,8 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         with open(tmp, "wb") as fh:
             pickle.dump((st, series.rows, log.parts), fh, protocol=pickle.HIGHEST_PROTOCOL)
         tmp.replace(outdir / STATE_FILE)
-        checkpoints.write(outdir, "reference", step, wall0 + time.perf_counter() - t0)
+        checkpoints.write(outdir, "reference", step, wall0 + time.perf_counter() - t0,
+                          pin=checkpoints.pin(outdir, model, "reference"))
 
     def force_pass():
         st.f, st.pe, st.load_sums = _forces(model, field, fext, fixed, st.x, st.v)

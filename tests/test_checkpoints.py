@@ -1,0 +1,83 @@
+"""A checkpoint pins its run (case.toml, model, engine, build): hlpm resume refuses anything else
+with one line and exit 2; a complete run is not run again; a finished run leaves no checkpoint
+files unless asked; checkpoints fall on the steps asked for."""
+
+import json
+import subprocess
+
+import pytest
+
+from conftest import BIN, SMALL_FRACTURE, case_path, hlpm_env
+
+SETS = [a for s in SMALL_FRACTURE + ("protocol.n_steps=600",) for a in ("--set", s)]
+
+
+def _hlpm(*args, timeout=300):
+    return subprocess.run([str(BIN / "hlpm"), *map(str, args)], capture_output=True, text=True, env=hlpm_env(),
+                          timeout=timeout)
+
+
+def _checkpointed(tmp_path, engine, name="run", *extra):
+    out = tmp_path / name
+    done = _hlpm("run", case_path("poisson_fracture_021"), *SETS, "--engine", engine, "--out", out, "--quiet",
+                 "--checkpoint-every", 250, "--keep-checkpoints", *extra)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return out
+
+
+def _refused(out):
+    done = _hlpm("resume", out, "--quiet")
+    lines = [ln for ln in done.stderr.splitlines() if ln.strip()]
+    assert done.returncode == 2 and len(lines) == 1 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    return lines[0]
+
+
+@pytest.mark.parametrize("engine", ["lammps", "reference"])
+def test_resume_refuses_an_edited_case_and_a_foreign_build(engine, tmp_path):
+    out = _checkpointed(tmp_path, engine)
+    saved = json.loads((out / "checkpoint.json").read_text())
+    assert saved["step"] == 500 and saved["pin"]["engine"] == engine  # the last multiple of 250 before 600
+    (out / "summary.json").unlink()  # as if the run had stopped after its checkpoint
+    case = (out / "case.toml").read_text()
+    (out / "case.toml").write_text(case + "\n# edited\n")  # even a comment: the file is what is pinned
+    assert "case.toml was edited since the checkpoint was written" in _refused(out)
+    (out / "case.toml").write_text(case)
+    pinned = dict(saved, pin=dict(saved["pin"], build=dict(saved["pin"]["build"], numpy="1.0.0")))
+    (out / "checkpoint.json").write_text(json.dumps(pinned))
+    assert "numpy 1.0.0 then" in _refused(out)
+    (out / "checkpoint.json").write_text(json.dumps({k: v for k, v in saved.items() if k != "pin"}))
+    assert "does not say what case, model and build it was written for" in _refused(out)
+    (out / "checkpoint.json").write_text(json.dumps(saved))
+    done = _hlpm("resume", out, "--quiet")
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads((out / "summary.json").read_text())["complete"]
+    assert not (out / "checkpoint.json").exists() and not list(out.glob("checkpoint.*"))  # cleaned when finished
+
+
+def test_a_changed_value_of_the_case_is_refused(tmp_path):
+    """The strength halved in case.toml (the issue's example: resumed, it broke 2,560 bonds against 676)."""
+    import tomllib
+
+    out = _checkpointed(tmp_path, "lammps")
+    (out / "summary.json").unlink()
+    raw = tomllib.loads((out / "case.toml").read_text())
+    text = (out / "case.toml").read_text()
+    strength = raw["material"]["sigma_ts"]
+    (out / "case.toml").write_text(text.replace(f"sigma_ts = {strength!r}", f"sigma_ts = {strength / 2!r}", 1))
+    assert (out / "case.toml").read_text() != text
+    assert "hlpm resume refused" in _refused(out)
+
+
+def test_resume_of_a_complete_run_runs_nothing(tmp_path):
+    out = _checkpointed(tmp_path, "lammps")
+    before = (out / "dump.lammpstrj").stat().st_mtime_ns
+    done = _hlpm("resume", out, "--quiet")
+    assert done.returncode == 0 and "is complete" in done.stderr and "nothing to resume" in done.stderr, done.stderr
+    assert (out / "dump.lammpstrj").stat().st_mtime_ns == before
+
+
+def test_a_finished_run_leaves_no_checkpoint_files(tmp_path):
+    out = tmp_path / "run"
+    done = _hlpm("run", case_path("poisson_fracture_021"), *SETS, "--out", out, "--quiet", "--checkpoint-every", 250)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert not list(out.glob("checkpoint*")) and not (out / "in.resume.lmp").exists()
