@@ -271,8 +271,10 @@ class Run:
         """Write results.h5 and summary.json (``hlpm analyse``; engine: the summary's label,
         default engine.json's, else lammps); returns a new Run of the folder, with that summary."""
         from .analysis.run import analyse
+        from .lock import held
 
-        analyse(self.path, engine=engine)
+        with held(self.path):
+            analyse(self.path, engine=engine)
         return Run(self.path, result=self.result, check=False)
 
     def resume(self, progress=True, keep_checkpoints=False):

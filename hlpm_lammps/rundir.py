@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError
+from .lock import NAME as LOCK
 from .io.columns import probe_columns, series_columns, series_length_powers
 from .io.dump import SI_MARKER
 
@@ -52,7 +53,7 @@ def check_outdir(outdir, case, overwrite=False):
     from .case import dumps_toml  # here: reading a run directory needs no case schema
 
     text = dumps_toml(case.to_dict())
-    if outdir.exists() and any(outdir.iterdir()):
+    if outdir.exists() and any(p.name != LOCK for p in outdir.iterdir()):  # (the lock: this writer's own)
         old = outdir / "case.toml"
         if not old.exists():
             raise CaseError(f"--out {outdir}: the folder is not empty and holds no run (no case.toml); choose another")

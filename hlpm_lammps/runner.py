@@ -3,7 +3,7 @@
 import sys
 from pathlib import Path
 
-from . import _mpi, budget, sanity
+from . import _mpi, budget, lock, sanity
 from .analysis.run import analyse
 from .errors import CaseError
 from .engines import get_engine
@@ -43,16 +43,17 @@ def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False,
     model = checked_model(case, outdir, allow_large, progress)
     eng = get_engine(engine)
     eng.check(model)
-    if rank == 0:
-        prepare(outdir, model, overwrite)
-    result = eng.run(model, outdir, progress=progress, **options)
-    if result.rank != 0:
-        _mpi.barrier()
-        return None, result
-    try:
-        summary = _finish(engine, outdir, result, keep_checkpoints)
-    finally:
-        _mpi.barrier()
+    with lock.held(outdir):
+        if rank == 0:
+            prepare(outdir, model, overwrite)
+        result = eng.run(model, outdir, progress=progress, **options)
+        if result.rank != 0:
+            _mpi.barrier()
+            return None, result
+        try:
+            summary = _finish(engine, outdir, result, keep_checkpoints)
+        finally:
+            _mpi.barrier()
     return summary, result
 
 
@@ -61,14 +62,20 @@ def resume_case(outdir, progress=True, keep_checkpoints=False):
     it, then analyse it; returns (summary or None on ranks > 0, Result, or None when the run was
     complete already: nothing runs then).  CaseError when the checkpoint was written for another
     case.toml, model, engine or build (checkpoints.check_pin)."""
+    from .rundir import require_rundir
+
+    outdir = require_rundir(outdir)
+    with lock.held(outdir):
+        return _resume(outdir, progress, keep_checkpoints)
+
+
+def _resume(outdir, progress, keep_checkpoints):
     import json
     import tomllib
 
     from . import checkpoints
     from .case import Case
-    from .rundir import require_rundir
 
-    outdir = require_rundir(outdir)
     done = outdir / "summary.json"
     if done.exists():  # (prepare removes it at a run's start; an interrupted run's says complete: false)
         summary = json.loads(done.read_text())
@@ -115,7 +122,8 @@ def write_deck(case, outdir, overwrite=False, allow_large=False, with_plugin=Fal
     model = checked_model(case, outdir, allow_large)
     get_engine("lammps").check(model)
     outdir = Path(outdir)
-    prepare(outdir, model, overwrite)
-    write_data(model, outdir / "data.lmp", model.units)
-    _write(model, outdir, with_plugin)
+    with lock.held(outdir):
+        prepare(outdir, model, overwrite)
+        write_data(model, outdir / "data.lmp", model.units)
+        _write(model, outdir, with_plugin)
     return model
