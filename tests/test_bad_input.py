@@ -59,6 +59,39 @@ def test_bad_thermal_values(overrides, message):
         model(*overrides)
 
 
+# issue 22: every float finite, NaN and inf refused where they are read (case/fields.py)
+BAD_FINITE = [
+    (("wave_2d_dynamic", "geometry.bodies.0.size=[nan, 0.01]"), r"^geometry\.bodies\.0\.size = \[nan, 0\.01\]: must be finite$"),
+    (("wave_2d_dynamic", "geometry.bodies.0.origin=[inf, 0]"), r"^geometry\.bodies\.0\.origin = \[inf, 0\]: must be finite$"),
+    (("wave_2d_kinematic", "loads.0.velocity=[nan, 0, 0]"), r"^loads\.0\.velocity = \[nan, 0, 0\]: must be finite$"),
+    (("nylon66_indentation", "impactor.velocity=[0, -inf]"), r"^impactor\.velocity = \[0, -inf\]: must be finite$"),
+    (("nylon66_indentation", "impactor.gravity=[0, inf]"), r"^impactor\.gravity = \[0, inf\]: must be finite$"),
+    (("nylon66_indentation", "supports.0.center=[nan, 0]"), r"^supports\.0\.center = \[nan, 0\]: must be finite$"),
+    (("wave_2d_dynamic", "outputs.probes.0.at_frac=[nan, 0.5]"), r"^outputs\.probes\.0\.at_frac = \[nan, 0\.5\]: must be finite$"),
+    (("wave_2d_dynamic", "outputs.probes.0={name='L4', at=[nan, 0]}"), r"^outputs\.probes\.0\.at = \[nan, 0\]: must be finite$"),
+    (("wave_2d_dynamic", "interaction.law='table'", "interaction.force_table=[[-0.1, -0.1], [0, 0], [0.1, nan]]"),
+     r"^interaction\.force_table\.2\.1 = nan: must be finite$"),
+    (("microwave_pyrite_calcite", "thermal.source_table=[[0.0, nan]]"), r"^thermal\.source_table\.0\.1 = nan: must be finite$"),
+    (("microwave_pyrite_calcite", "phases.0.thermal.soften=[[300.0, nan]]"), r"^phases\.0\.thermal\.soften\.0\.1 = nan: must be finite$"),
+    (("microwave_pyrite_calcite", "phases.0.circles=[[0.005, 0.005, inf]]"), r"^phases\.0\.circles\.0\.2 = inf: must be finite$"),
+    (("fire_coated", "phases.0.boxes=[[-inf, 0.0045, 0, 0.031]]"), r"^phases\.0\.boxes\.0\.0 = -inf: must be finite$"),
+    (("wave_2d_dynamic", "loads.0.where=[0, nan, 0, 1]"), r"^loads\.0\.where = \[0, nan, 0, 1\]: must be finite$"),
+    (("wave_2d_dynamic", "loads.0.outside_circle=[0, 0, nan]"), r"^loads\.0\.outside_circle = \[0, 0, nan\]: must be finite$"),
+    (("wave_2d_dynamic", "geometry.bodies.0.notches=[[0, nan, 0, 1]]"), r"^geometry\.bodies\.0\.notches\.0\.1 = nan: must be finite$"),
+    (("poisson_fracture_021", "geometry.bodies.0.holes.0.center=[nan, 0.02]"),
+     r"^geometry\.bodies\.0\.holes\.0\.center = \[nan, 0\.02\]: must be finite$"),
+    (("poisson_fracture_021", "interaction.angle_limits=[nan, 120]"), r"^interaction\.angle_limits = \[nan, 120\]: must be finite$"),
+    (("fire_uncoated", "thermal.boundaries.0.h=inf"), r"^thermal\.boundaries\.0\.h = inf: must be finite$"),
+    (("wave_2d_dynamic", "loads.0.stress=nan"), r"^loads\.0\.stress = nan: must be finite$"),
+]
+
+
+@pytest.mark.parametrize("overrides,message", BAD_FINITE, ids=[row[0][-1] for row in BAD_FINITE])
+def test_non_finite_numbers_refused(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model(*overrides)
+
+
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
                           env=hlpm_env(), cwd=cwd, timeout=300)
@@ -187,6 +220,19 @@ TABLE = [
     ("export a folder that is no run", ["export", "{tmp}/notarun", "--out", "{tmp}/x.xyz"], r"notarun: not a run directory"),
     ("resume a missing folder", ["resume", "{tmp}/nowhere"], r"nowhere: no such run directory"),
     ("resume a folder that is no run", ["resume", "{tmp}/notarun"], r"notarun: not a run directory"),
+    # issue 22: NaN and inf refused wherever a float is read
+    ("NaN size", ["run", WAVE2D, "--set", "geometry.bodies.0.size=[nan, 0.01]"], r"geometry\.bodies\.0\.size = \[nan, 0\.01\]: must be finite"),
+    ("inf origin", ["run", WAVE2D, "--set", "geometry.bodies.0.origin=[inf, 0]"], r"geometry\.bodies\.0\.origin = \[inf, 0\]"),
+    ("NaN load velocity", ["run", WAVE2D, "--set", "loads.0={kind='velocity', where='left', velocity=[nan, 0, 0]}"],
+     r"loads\.0\.velocity = \[nan, 0, 0\]: must be finite"),
+    ("inf impactor velocity", ["run", NYLON, "--set", "impactor.velocity=[0, -inf]"], r"impactor\.velocity = \[0, -inf\]"),
+    ("inf gravity", ["run", NYLON, "--set", "impactor.gravity=[0, inf]"], r"impactor\.gravity = \[0, inf\]"),
+    ("NaN support", ["run", NYLON, "--set", "supports.0.center=[nan, 0]"], r"supports\.0\.center = \[nan, 0\]"),
+    ("NaN probe", ["run", WAVE2D, "--set", "outputs.probes.0={name='L4', at=[nan, 0]}"], r"outputs\.probes\.0\.at = \[nan, 0\]"),
+    ("NaN force table", ["run", WAVE2D, "--set", "interaction.law='table'", "--set",
+                         "interaction.force_table=[[-0.1, -0.1], [0, 0], [0.1, nan]]"], r"interaction\.force_table\.2\.1 = nan"),
+    ("NaN source table", ["run", str(case_path("microwave_pyrite_calcite")), "--set", "thermal.source_table=[[0.0, nan]]"],
+     r"thermal\.source_table\.0\.1 = nan: must be finite"),
 ]
 
 

@@ -2,7 +2,9 @@
 
 A validator reports a problem with :func:`fail`; its message may hold ``{loc}``, which becomes
 the dotted path of the field (``geometry.bodies.0.size``) or of the table (``lattice``) the
-validator belongs to.  Every number is SI (m, kg, s, Pa, m/s).
+validator belongs to.  Every number is SI (m, kg, s, Pa, m/s) and finite: NaN and inf are refused
+wherever a float is read (:func:`Num`, :func:`vector`, and ``allow_inf_nan=False`` on every table
+for the rest: the rows of force_table, soften, source_table, notches, circles and boxes).
 """
 
 import difflib
@@ -120,6 +122,8 @@ def vector(v, n=None):
         fail(f"{{loc}} = {v!r}: must be a list of numbers")
     if n is not None and len(v) not in n:
         fail(f"{{loc}} = {v!r}: must have {' or '.join(map(str, n))} components")
+    if not all(math.isfinite(x) for x in v):
+        fail(f"{{loc}} = {list(v)!r}: must be finite")
     return tuple(float(x) for x in v)
 
 
@@ -145,7 +149,7 @@ def Vector(n, default=REQUIRED, description="", *, pad=False):
 class Spec(BaseModel):
     """A table of the case file: frozen, unknown keys refused with a did-you-mean hint."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)  # every float finite
 
     #: custom "is required" messages, checked before anything else, in this order
     MISSING: ClassVar[dict] = {}
@@ -218,6 +222,8 @@ def message(error, prefix=()):
         return error["msg"].replace("{loc}", where)
     if kind == "missing":
         return f"{where} is required"
+    if kind == "finite_number":
+        return f"{where} = {error.get('input')!r}: must be finite"
     return f"{where} = {error.get('input')!r}: {error['msg']}"
 
 
