@@ -76,7 +76,21 @@ def _conflicting_loads(model):
                                 "nothing there; select disjoint particles")
 
 
+def _impactor_gravity(model):
+    """Gravity adds at most the bar speed sqrt(E / rho) to the impactor over the run (the
+    impactor's own speed is bounded so at load time: case/checks.py's load_magnitudes)."""
+    spec = model.case.impactor
+    if spec is None:
+        return
+    t = model.n_steps * model.dt
+    gained, c = float(np.linalg.norm(spec.gravity)) * t, float(np.sqrt(model.case.material.E / model.case.material.rho))
+    if gained > c:
+        raise CaseError(f"impactor.gravity = {list(spec.gravity)}: over the run's {t:.3g} s it adds {gained:.3g} m/s "
+                        f"to the impactor, above the bar speed sqrt(E / rho) = {c:.4g} m/s")
+
+
 def check(model):
     _body_spans(model.case)
+    _impactor_gravity(model)
     _overlap(model)
     _conflicting_loads(model)

@@ -92,6 +92,35 @@ def test_non_finite_numbers_refused(overrides, message):
         model(*overrides)
 
 
+# issue 22: magnitudes bounded where a larger one cannot be meant (case/checks.py, case/fields.py)
+BAD_RANGES = [
+    (("wave_2d_dynamic", "loads.0.stress=1e30"), r"^loads\.0\.stress = 1e\+30 Pa: above E = 3e\+09 Pa in magnitude"),
+    (("wave_2d_dynamic", "loads.0.stress=-3.1e9"), r"^loads\.0\.stress = -3\.1e\+09 Pa: above E = 3e\+09 Pa"),
+    (("wave_2d_kinematic", "loads.0.velocity=[1e5, 0, 0]"),
+     r"^loads\.0\.velocity = \[100000\.0, 0\.0, 0\.0\]: 1e\+05 m/s is above the bar speed sqrt\(E / rho\) = 1622 m/s"),
+    (("nylon66_indentation", "impactor.velocity=[0, -1e4]"), r"^impactor\.velocity = .*: 1e\+04 m/s is above the bar speed"),
+    (("nylon66_indentation", "impactor.position=[100, 100]"),
+     r"^impactor\.position = \[100\.0, 100\.0, 0\.0\]: 141 m from the bodies, farther than their largest extent 0\.127 m"),
+    (("nylon66_indentation", "supports.0.center=[0.0127, -1.0]"), r"^supports\.0\.center = .*: 0\.995 m from the bodies"),
+    (("nylon66_indentation", "impactor.gravity=[0, 0]", "impactor.velocity=[0, 0]"),
+     r"^impactor: gravity and velocity are both zero: no impact axis"),
+    (("wave_2d_dynamic", "outputs.dump_every=1000000000000"), r"^outputs\.dump_every = 1000000000000: must be an integer in \[1, 2147483647\] \(steps\)$"),
+    (("wave_2d_dynamic", "outputs.series_every=3000000000"), r"^outputs\.series_every = 3000000000: must be an integer in \[1, 2147483647\]"),
+    (("wave_2d_dynamic", "outputs.thermo_every=3000000000"), r"^outputs\.thermo_every = 3000000000: must be an integer in \[1, 2147483647\]"),
+    (("wave_2d_dynamic", "interaction.break_every=3000000000"), r"^interaction\.break_every = 3000000000: must be an integer in \[1, 2147483647\]"),
+    (("fire_uncoated", "thermal.relax_steps=3000000000"), r"^thermal\.relax_steps = 3000000000: must be an integer in \[1, 2147483647\]"),
+    (("wave_2d_dynamic", "interaction.law='lj'", "interaction.table_points=1000000000"),
+     r"^interaction\.table_points = 1000000000: must be an integer in \[101, 1000000\]$"),
+    (("epoxy_plate_holes", "geometry.bodies.0.random_holes.seed=-1"), r"^geometry\.bodies\.0\.random_holes\.seed = -1: must be an integer >= 0$"),
+]
+
+
+@pytest.mark.parametrize("overrides,message", BAD_RANGES, ids=[row[0][-1] for row in BAD_RANGES])
+def test_magnitudes_bounded(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model(*overrides)
+
+
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
                           env=hlpm_env(), cwd=cwd, timeout=300)
@@ -196,8 +225,8 @@ TABLE = [
      r"impactor starts 0\.0064 m into the specimen"),
     ("support inside the beam", ["run", NYLON, "--set", "supports.0.center=[0.005, 0.001]"],
      r"supports\.0 starts .* m into the specimen"),
-    ("body below r0", ["run", NYLON, "--set", "geometry.bodies.0.size=[0.0005, 0.0127]"],
-     r"geometry\.bodies\.0\.size\[0\] = 0\.0005 m spans 1 lattice spacings"),
+    ("body below r0", ["run", NYLON, "--set", "geometry.bodies.0.size=[0.127, 0.0005]"],
+     r"geometry\.bodies\.0\.size\[1\] = 0\.0005 m spans 1 lattice spacings"),
     ("traction on a fixed face", ["run", WAVE2D, "--set", "loads.1.where='left'"],
      r"load 'push' \(traction\) acts along x on 15 particle\(s\) that load 'wall' holds"),
     ("1e9-site body", ["run", NYLON, "--set", "geometry.bodies.0.size=[10.0, 3.0]"],
@@ -233,6 +262,15 @@ TABLE = [
                          "interaction.force_table=[[-0.1, -0.1], [0, 0], [0.1, nan]]"], r"interaction\.force_table\.2\.1 = nan"),
     ("NaN source table", ["run", str(case_path("microwave_pyrite_calcite")), "--set", "thermal.source_table=[[0.0, nan]]"],
      r"thermal\.source_table\.0\.1 = nan: must be finite"),
+    # issue 22: magnitudes that crashed LAMMPS ("Bond atoms missing", "Too many neighbor bins", an
+    # out-of-range integer) or grew without bound (the bond table's memory)
+    ("stress 1e30", ["run", WAVE2D, "--set", "loads.0.stress=1e30"], r"loads\.0\.stress = 1e\+30 Pa: above E"),
+    ("impactor 100 m away", ["run", NYLON, "--set", "impactor.position=[100, 100]"], r"impactor\.position = .*: 141 m from the bodies"),
+    ("gravity 1e30", ["run", NYLON, "--set", "impactor.gravity=[0, -1e30]"],
+     r"impactor\.gravity = \[0\.0, -1e\+30, 0\.0\]: over the run's 0\.003 s it adds 3e\+27 m/s"),
+    ("dump_every 1e12", ["run", WAVE2D, "--set", "outputs.dump_every=1000000000000"], r"outputs\.dump_every = 1000000000000: must be"),
+    ("table_points 1e9", ["run", WAVE2D, "--set", "interaction.law='lj'", "--set", "interaction.table_points=1000000000"],
+     r"interaction\.table_points = 1000000000: must be an integer in \[101, 1000000\]"),
 ]
 
 

@@ -107,7 +107,7 @@ def test_errors_name_the_field_by_path():
     cases = [
         (("geometry.bodies.0.size=[0.1, 0.01, 0.0, 1.0]",), r"^geometry\.bodies\.0\.size = \[0\.1, 0\.01, 0\.0, 1\.0\]: must have 1 or 2 or 3 components$"),
         (("loads.1.stress='x'",), r"^loads\.1\.stress = 'x': must be a number$"),
-        (("interaction.table_points=100",), r"^interaction\.table_points = 100: must be an integer >= 101$"),
+        (("interaction.table_points=100",), r"^interaction\.table_points = 100: must be an integer in \[101, 1000000\]$"),
         (("outputs.probes.1.at=[1, 2, 3, 4]",), r"^outputs\.probes\.1\.at = \[1, 2, 3, 4\]: must have 1 or 2 or 3 components$"),
         (("material.preset='epoxi'",), r"^material\.preset = 'epoxi': unknown \(did you mean 'epoxy'\?\); known: "),
         (("lattice={kind='triangular', r0=0.001}",), r"^lattice\.thickness is required for a 2D lattice"),

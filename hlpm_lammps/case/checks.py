@@ -143,7 +143,48 @@ def thermal_model(case):
             fail(f"phases.{i}.{exc}".replace("{", "{{").replace("}", "}}"))
 
 
+def _stiffest(case):
+    """(E, bar speed sqrt(E / rho)) of the stiffest material of the case (Pa, m/s)."""
+    materials = [case.material] + [p.material for p in case.phases]
+    return max(m.E for m in materials), max(float(np.sqrt(m.E / m.rho)) for m in materials)
+
+
+def load_magnitudes(case):
+    """A traction within E and a velocity within the bar speed c = sqrt(E / rho): the strain
+    sigma / E (or v / c, sigma = rho c v) a load imposes past 1 collapses or doubles the bonds at
+    the face (a 1e30 Pa traction tore the lattice apart at its first steps)."""
+    E, c = _stiffest(case)
+    for i, load in enumerate(case.loads):
+        if load.stress is not None and abs(load.stress) > E:
+            fail(f"loads.{i}.stress = {load.stress:g} Pa: above E = {E:g} Pa in magnitude (a strain sigma / E "
+                 "past 1 collapses or doubles the face's bonds)")
+        if load.velocity is not None and np.linalg.norm(load.velocity) > c:
+            fail(f"loads.{i}.velocity = {list(load.velocity)}: {np.linalg.norm(load.velocity):.4g} m/s is above "
+                 f"the bar speed sqrt(E / rho) = {c:.4g} m/s (a strain v / c past 1 at the face)")
+    if case.impactor is not None and np.linalg.norm(case.impactor.velocity) > c:
+        fail(f"impactor.velocity = {list(case.impactor.velocity)}: {np.linalg.norm(case.impactor.velocity):.4g} m/s "
+             f"is above the bar speed sqrt(E / rho) = {c:.4g} m/s (a strain v / c past 1 under the nose)")
+
+
+def rigid_reach(case):
+    """The impactor and the supports start within the bodies' largest extent L of their bounding
+    box: LAMMPS' box and its neighbour bins span the specimen and the rigid bodies (one 100 m away
+    needed too many bins), and a farther start only delays the contact (start nearer, at the speed
+    it has there)."""
+    lo = np.min([b.origin for b in case.bodies], axis=0)
+    hi = np.max([np.add(b.origin, b.size) for b in case.bodies], axis=0)
+    reach = float(np.max(hi - lo))
+    named = ([("impactor.position", case.impactor.position, case.impactor.radius,
+               "; start it nearer, at the speed it has there")] if case.impactor else []) + [
+        (f"supports.{i}.center", s.center, s.radius, "") for i, s in enumerate(case.supports)]
+    for key, centre, radius, advice in named:
+        gap = float(np.linalg.norm(np.maximum(np.maximum(lo - centre, 0.0), np.asarray(centre) - hi))) - radius
+        if gap > reach:
+            fail(f"{key} = {list(centre)}: {gap:.3g} m from the bodies, farther than their largest extent "
+                 f"{reach:.3g} m (LAMMPS' box spans the bodies and the rigid ones{advice})")
+
+
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
 #: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
-          planar_velocities, thermal_model)
+          planar_velocities, thermal_model, load_magnitudes, rigid_reach)

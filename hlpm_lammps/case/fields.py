@@ -17,6 +17,7 @@ from pydantic_core import PydanticCustomError, PydanticUndefined
 from ..errors import CaseError
 
 REQUIRED = PydanticUndefined  # a field without a default
+STEPS_MAX = 2**31 - 1  # LAMMPS reads step counts and intervals as 32-bit integers
 
 
 def fail(message):

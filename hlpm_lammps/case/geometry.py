@@ -33,7 +33,7 @@ class RandomHolesSpec(Spec):
     area_fraction: Num(description="fraction of the body's area the holes take (dimensionless)", lo=0.0, hi=0.5)
     radius_min: Num(description="smallest hole radius, m", positive=True)
     radius_max: Num(description="largest hole radius, m (>= radius_min)", positive=True)
-    seed: Int(0, "random seed of the hole placement")
+    seed: Int(0, "random seed of the hole placement", ge=0)
     margin: Num(0.0, "least gap between holes and from the body's edges, m", lo=0.0, hi=1e9)
 
     @model_validator(mode="after")

@@ -121,6 +121,8 @@ class ImpactorSpec(Spec):
     @classmethod
     def _punch(cls, data, handler):
         self = handler(data)
+        if not any(self.gravity) and not any(self.velocity):
+            fail("impactor: gravity and velocity are both zero: no impact axis (give either)")
         if "edge_radius" in self.model_fields_set and self.shape != "flat":
             fail("impactor.edge_radius is the flat punch's rim radius: it needs impactor.shape = 'flat'")
         if self.shape == "flat":

@@ -4,7 +4,7 @@ from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, ConfigDict, WithJsonSchema, field_validator, model_validator
 
-from .fields import REQUIRED, Choice, Flag, Int, Items, Num, Spec, Text, Vector, _field, fail
+from .fields import REQUIRED, STEPS_MAX, Choice, Flag, Int, Items, Num, Spec, Text, Vector, _field, fail
 from .geometry import optional_name
 from .loading import FACES
 
@@ -20,7 +20,7 @@ class ProtocolSpec(Spec):
     dt_safety: Num(0.5, "time step as a fraction of the stability limit (dimensionless, in (0, 1))",
                    schema={"exclusiveMinimum": 0, "exclusiveMaximum": 1})
     duration: Num(None, "simulated time, s (rounded up to whole steps)", positive=True)
-    n_steps: Int(None, "number of steps (instead of duration)", ge=1)
+    n_steps: Int(None, "number of steps (instead of duration)", ge=1, le=STEPS_MAX)
     seed: Int(0, "random seed")
 
     @field_validator("dt_safety")
@@ -72,14 +72,14 @@ class OutputsSpec(Spec):
 
     PATH = "outputs"
 
-    dump_every: Int(100, "steps between dump frames (the last step is dumped too)", ge=1,
+    dump_every: Int(100, "steps between dump frames (the last step is dumped too)", ge=1, le=STEPS_MAX,
                     note="(steps)")
     dump_digits: Int(17, "significant digits of the dump's floats: 17 round-trips every double (hlpm verify needs it); "
                          "9 (a float's precision) halves the dump", ge=6, le=17)
     bond_dump: Flag(True, "LAMMPS, breaking on: write bonds.dump, the intact bonds at every dump frame (broken_bonds.dat "
                           "records every break anyway; 9 lines per particle per frame in 3D)")
-    series_every: Int(1, "steps between rows of series.dat", ge=1, note="(steps)")
-    thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, note="(steps)")
+    series_every: Int(1, "steps between rows of series.dat", ge=1, le=STEPS_MAX, note="(steps)")
+    thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, le=STEPS_MAX, note="(steps)")
     probes: Items(ProbeSpec, "probes, [[outputs.probes]]")
     metrics: Annotated[tuple[Literal[METRICS], ...], BeforeValidator(_metrics),
                        WithJsonSchema({"type": "array", "items": {"type": "string", "enum": list(METRICS)}}),

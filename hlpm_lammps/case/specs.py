@@ -6,10 +6,13 @@ import numpy as np
 from pydantic import BeforeValidator, ConfigDict, WithJsonSchema, model_validator
 
 from .. import materials
-from .fields import Choice, Flag, Int, Num, Spec, Vector, _field, _is_number, fail, hint, vector_schema
+from .fields import STEPS_MAX, Choice, Flag, Int, Num, Spec, Vector, _field, _is_number, fail, hint, vector_schema
 
 LATTICES = ("chain", "triangular", "cubic_fd")
 LAWS = ("alpha", "alpha_beta", "alpha_cross", "two_layer", "lj", "table", "quartic")
+# a sampled bond table's points: 50x the default; the deck's table file takes ~70 bytes a point and
+# writing it ~250 (1e9 points grew past 24 GB)
+TABLE_POINTS_MAX = 1_000_000
 
 
 def _preset_schema(schema):
@@ -100,7 +103,7 @@ class InteractionSpec(Spec):
                                 "(+ stretch-stretch coupling), two_layer (1st + 2nd neighbours), lj (Mie), "
                                 "table (force_table), quartic (LAMMPS bond_style quartic)")
     breaking: Flag(True, "bonds break past the material's failure strain")
-    break_every: Int(1, "look for broken bonds every this many steps", ge=1, note="(steps)")
+    break_every: Int(1, "look for broken bonds every this many steps", ge=1, le=STEPS_MAX, note="(steps)")
     k2_over_k1: Num(1.0 / 3.0, "two_layer: second- over nearest-neighbour stiffness (dimensionless)",
                     lo=0.0, hi=100.0)
     contact: Flag(False, "post-fracture contact: unbonded particles closer than r0 repel")
@@ -109,7 +112,7 @@ class InteractionSpec(Spec):
     p: Num(7.0, "lj: attractive exponent of F = -G/r^p + H/r^q", lo=1.0, hi=100.0)
     q: Num(13.0, "lj: repulsive exponent of F = -G/r^p + H/r^q (> p)", lo=1.0, hi=200.0)
     force_table: ForceTable
-    table_points: Int(20001, "points of the sampled bond tables (lj, table)", ge=101)
+    table_points: Int(20001, "points of the sampled bond tables (lj, table)", ge=101, le=TABLE_POINTS_MAX)
     dt_compression: Num(0.05, "compressive strain at which a tabulated or quartic bond's stiffness sets the "
                               "time step (dimensionless)", lo=0.0, hi=0.25)
     eps_compression: Num(None, "compressive failure strain: a bond breaks when r < r0 (1 - eps_compression)",

@@ -6,7 +6,7 @@ from typing import Annotated
 
 from pydantic import BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from .fields import REQUIRED, Choice, Int, Items, Num, Spec, Text, _field, _is_number, fail
+from .fields import REQUIRED, STEPS_MAX, Choice, Int, Items, Num, Spec, Text, _field, _is_number, fail
 from .fields import vector_schema
 from .geometry import optional_name
 from .loading import _where
@@ -102,7 +102,7 @@ class ThermalSpec(HeatSpec):
                    "quasi_static: explicit heat steps of dt, the lattice relaxed by damped dynamics between them")
     dt: Num(None, "thermal time step, s (default dt_safety x the explicit stability limit)", positive=True)
     dt_safety: Num(0.5, "thermal step as a fraction of its stability limit", lo=1e-6, hi=1.0)
-    relax_steps: Int(200, "mechanical steps the lattice relaxes for after each thermal step", ge=1)
+    relax_steps: Int(200, "mechanical steps the lattice relaxes for after each thermal step", ge=1, le=STEPS_MAX)
     damping: Num(1.0, "viscous damping of the relaxation, in units of 2 m omega_1 (omega_1 = pi c / L, "
                       "the body's lowest mode)", positive=True)
     interface_strength: Num(None, "tensile strength of a bond joining two phases, Pa (default: the "
