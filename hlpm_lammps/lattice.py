@@ -61,26 +61,34 @@ def sites(kind, r0, size, fill="nodes"):
     raise ValueError(kind)
 
 
+RANDOM_HOLE_TRIES = 200000  # candidates random_holes draws at most
+RANDOM_HOLES_MAX = 10000  # holes it places at most (the case refuses a body that could ask for more)
+
+
 def random_holes(body):
     """Circular holes (centre (3,), radius) placed by random sequential addition (reproducible).
 
     Radii uniform in [radius_min, radius_max]; a candidate is kept when it clears the edges and
-    every earlier hole by ``margin``; stops at the area fraction (or after 200000 tries)."""
+    every earlier hole by ``margin``; stops at the area fraction (or after RANDOM_HOLE_TRIES tries,
+    or at RANDOM_HOLES_MAX holes)."""
     spec = body.random_holes
     rng = np.random.default_rng(spec.seed)
     lo = np.asarray(body.origin[:2])
     size = np.asarray(body.size[:2])
     target = spec.area_fraction * size[0] * size[1]
     holes, area = [], 0.0
-    for _ in range(200000):
-        if area >= target:
+    xs, ys, rs = (np.empty(RANDOM_HOLES_MAX) for _ in range(3))  # the holes so far, for a vectorised test
+    for _ in range(RANDOM_HOLE_TRIES):
+        if area >= target or len(holes) == RANDOM_HOLES_MAX:
             break
         r = rng.uniform(spec.radius_min, spec.radius_max)
         c = lo + rng.uniform(0, 1, 2) * size
         if np.any(c - r - spec.margin < lo) or np.any(c + r + spec.margin > lo + size):
             continue
-        if any(np.hypot(*(c - hc[:2])) < r + hr + spec.margin for hc, hr in holes):
+        n = len(holes)
+        if np.any(np.hypot(c[0] - xs[:n], c[1] - ys[:n]) < r + rs[:n] + spec.margin):
             continue
+        xs[n], ys[n], rs[n] = c[0], c[1], r
         holes.append((np.array([c[0], c[1], 0.0]), r))
         area += np.pi * r * r
     return holes

@@ -126,6 +126,7 @@ def _specimen(case, law):
     pts, body, pairs, types, angles = [], [], [], [], []
     offset = 0
     for b, bspec in enumerate(case.bodies):
+        _holes_placed(bspec, b)
         p = lat.body_sites(spec.kind, spec.r0, bspec)
         if len(p) == 0:
             raise CaseError(f"geometry.bodies.{b}: holds no lattice site (size {list(bspec.size)} m, r0 {spec.r0:g} m)")
@@ -138,7 +139,41 @@ def _specimen(case, law):
         types.append(ty)
         offset += len(p)
     angles = np.concatenate(angles) if angles else EMPTY_TRIPLETS
-    return np.concatenate(pts), np.concatenate(body), np.concatenate(pairs), np.concatenate(types), angles
+    pts, body = np.concatenate(pts), np.concatenate(body)
+    _apart(case, pts, body)
+    return pts, body, np.concatenate(pairs), np.concatenate(types), angles
+
+
+def _holes_placed(bspec, b):
+    """CaseError when random_holes gave up short of its area fraction (no room for more)."""
+    spec = bspec.random_holes
+    if spec is None:
+        return
+    placed = lat.random_holes(bspec)
+    area, whole = sum(math.pi * r * r for _, r in placed), bspec.size[0] * bspec.size[1]
+    if area < spec.area_fraction * whole:
+        raise CaseError(f"geometry.bodies.{b}.random_holes: placed {len(placed)} holes, {area / whole:.3g} of the "
+                        f"body's area, short of area_fraction = {spec.area_fraction:g} (no room for more: lower "
+                        "area_fraction, radius_max or margin)")
+
+
+def _apart(case, pts, body):
+    """CaseError when particles of two bodies lie within r0/2 of each other: overlapping bodies
+    held coincident, unbonded particles (a notch in one makes room for the other)."""
+    if len(case.bodies) < 2:
+        return
+    r0 = case.lattice.r0
+    pairs = cKDTree(pts).query_pairs(0.5 * r0, output_type="ndarray")
+    pairs = pairs[body[pairs[:, 0]] != body[pairs[:, 1]]]
+    if len(pairs) == 0:
+        return
+    a, b = np.sort(body[pairs[0]])
+    hit = pairs[(np.minimum(body[pairs[:, 0]], body[pairs[:, 1]]) == a) & (np.maximum(body[pairs[:, 0]], body[pairs[:, 1]]) == b)]
+    mine = np.where(body[hit[:, 0]] == b, hit[:, 0], hit[:, 1])
+    names = [x.name for x in case.bodies]
+    raise CaseError(f"geometry.bodies {names[a]!r} and {names[b]!r} overlap: {len(np.unique(mine)):,} particles of "
+                    f"{names[b]!r} lie within r0/2 of particles of {names[a]!r} (e.g. at "
+                    f"{np.round(pts[mine.min()], 9).tolist()} m); move them apart or notch one")
 
 
 def _angle_types(law, angles):

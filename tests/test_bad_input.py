@@ -121,6 +121,52 @@ def test_magnitudes_bounded(overrides, message):
         model(*overrides)
 
 
+# issue 22: component sets against the lattice's dimension; geometry that places nothing or
+# places outside (load time: case/checks.py, case/geometry.py; overlaps and hole placement: model.py)
+BAD_GEOMETRY = [
+    (("wave_2d_dynamic", "loads.1.dofs='z'"), r"^loads\.1\.dofs = 'z': a 2D model has no z motion \(give a subset of 'xy'\)$"),
+    (("wave_2d_dynamic", "geometry.bodies.0.size=[0.127, 0.01213, 0.01]"),
+     r"^geometry\.bodies\.0\.size = \[0\.127, 0\.01213, 0\.01\]: a 2D lattice has no z extent \(give \[Lx, Ly\]\)$"),
+    (("wave_1d_dynamic", "geometry.bodies.0.size=[0.127, 0.01]"), r"^geometry\.bodies\.0\.size = .*: a chain has no y or z extent"),
+    (("wave_2d_dynamic", "geometry.bodies.0.origin=[0, 0, 0.01]"), r"^geometry\.bodies\.0\.origin = .*: a 2D model lies at z = 0$"),
+    (("nylon66_indentation", "impactor.position=[0.0635, 0.02, 0.001]"), r"^impactor\.position = .*: a 2D model has no z component$"),
+    (("nylon66_indentation", "supports.0.center=[0.0127, -0.00525, 0.001]"), r"^supports\.0\.center = .*: a 2D model has no z component$"),
+    (("epoxy_plate_holes", "geometry.bodies.0.random_holes.radius_min=0.05", "geometry.bodies.0.random_holes.radius_max=0.06"),
+     r"^geometry\.bodies\.0\.random_holes: the smallest hole and its margins, 2 \(radius_min \+ margin\) = 0\.106 m, "
+     r"do not fit across the body \(0\.0825 m\)$"),
+    (("epoxy_plate_holes", "geometry.bodies.0.random_holes.area_fraction=0.5", "geometry.bodies.0.random_holes.radius_min=0.02",
+      "geometry.bodies.0.random_holes.radius_max=0.03"),
+     r"^geometry\.bodies\.0\.random_holes: placed 5 holes, 0\.293 of the body's area, short of area_fraction = 0\.5"),
+    (("epoxy_plate_holes", "geometry.bodies.0.random_holes.radius_min=1e-5"),
+     r"^geometry\.bodies\.0\.random_holes: up to 8,671,240 holes of radius_min = 1e-05 m, above 10,000"),
+    (("wave_2d_dynamic", "geometry.bodies.0.holes=[{center=[1.0, 1.0], radius=0.001}]"),
+     r"^geometry\.bodies\.0\.holes\.0: the circle at \[1\.0, 1\.0\] m, radius 0\.001 m, misses the body \[0, 0\.127\] x \[0, 0\.01213\] m$"),
+    (("wave_2d_dynamic", "geometry.bodies.0.notches=[[1.0, 1.1, 1.0, 1.1]]"),
+     r"^geometry\.bodies\.0\.notches\.0 = \[1\.0, 1\.1, 1\.0, 1\.1\]: misses the body"),
+    (("wave_2d_dynamic", "geometry.bodies.0.notches=[[0.05, 0.04, 0, 0.005]]"),
+     r"^geometry\.bodies\.0\.notches\.0 = .*: need xlo <= xhi and ylo <= yhi$"),
+    (("microwave_pyrite_calcite", "phases.0.circles=[[0.5, 0.5, 0.001]]"), r"^phases\.0\.circles\.0 = \[0\.5, 0\.5, 0\.001\]: misses every body$"),
+    (("fire_coated", "phases.0.boxes=[[1.0, 1.1, 0, 0.03]]"), r"^phases\.0\.boxes\.0 = .*: misses every body$"),
+    (("wave_2d_dynamic", "geometry.bodies=[{name='a', size=[0.127, 0.01213]}, {name='b', size=[0.05, 0.01213]}]"),
+     r"^geometry\.bodies 'a' and 'b' overlap: 758 particles of 'b' lie within r0/2 of particles of 'a' \(e\.g\. at \[0\.0, 0\.0, 0\.0\] m\)"),
+]
+
+
+@pytest.mark.parametrize("overrides,message", BAD_GEOMETRY, ids=[" ".join(row[0][1:]) for row in BAD_GEOMETRY])
+def test_bad_dimension_and_geometry(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model(*overrides)
+
+
+def test_bodies_apart_and_the_old_checks_still_pass():
+    """Two bodies side by side build (no overlap); a hole on the edge cuts it (a half disc)."""
+    m = model("wave_2d_dynamic", "geometry.bodies=[{name='a', size=[0.127, 0.01213]}, "
+              "{name='b', origin=[0.129, 0], size=[0.05, 0.01213]}]", "loads.1.body='b'")
+    assert m.bodies == ("a", "b")
+    edge = model("poisson_fracture_021", "geometry.bodies.0.holes.0.center=[0.0, 0.02]")
+    assert edge.n_particles > model("poisson_fracture_021").n_particles
+
+
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
                           env=hlpm_env(), cwd=cwd, timeout=300)
@@ -271,6 +317,18 @@ TABLE = [
     ("dump_every 1e12", ["run", WAVE2D, "--set", "outputs.dump_every=1000000000000"], r"outputs\.dump_every = 1000000000000: must be"),
     ("table_points 1e9", ["run", WAVE2D, "--set", "interaction.law='lj'", "--set", "interaction.table_points=1000000000"],
      r"interaction\.table_points = 1000000000: must be an integer in \[101, 1000000\]"),
+    # issue 22: components against the lattice's dimension, geometry placing nothing or outside
+    ("dofs z on 2D", ["run", WAVE2D, "--set", "loads.1.dofs='z'"], r"loads\.1\.dofs = 'z': a 2D model has no z motion"),
+    ("3D size on 2D", ["run", WAVE2D, "--set", "geometry.bodies.0.size=[0.127, 0.01213, 0.01]"], r"a 2D lattice has no z extent"),
+    ("random holes cannot fit", ["run", str(case_path("epoxy_plate_holes")), "--set", "geometry.bodies.0.random_holes.radius_min=0.05",
+                                 "--set", "geometry.bodies.0.random_holes.radius_max=0.06"], r"random_holes: the smallest hole .* do not fit"),
+    ("hole outside", ["run", WAVE2D, "--set", "geometry.bodies.0.holes=[{center=[1.0, 1.0], radius=0.001}]"],
+     r"geometry\.bodies\.0\.holes\.0: the circle at \[1\.0, 1\.0\] m, radius 0\.001 m, misses the body"),
+    ("notch outside", ["run", WAVE2D, "--set", "geometry.bodies.0.notches=[[1.0, 1.1, 1.0, 1.1]]"], r"notches\.0 = .*: misses the body"),
+    ("phase outside", ["run", str(case_path("microwave_pyrite_calcite")), "--set", "phases.0.circles=[[0.5, 0.5, 0.001]]"],
+     r"phases\.0\.circles\.0 = .*: misses every body"),
+    ("overlapping bodies", ["run", WAVE2D, "--set", "geometry.bodies=[{name='a', size=[0.127, 0.01213]}, {name='b', size=[0.05, 0.01213]}]"],
+     r"geometry\.bodies 'a' and 'b' overlap: 758 particles of 'b'"),
 ]
 
 

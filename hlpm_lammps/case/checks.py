@@ -99,12 +99,42 @@ def law_mapping(case):
 
 
 def planar_velocities(case):
-    """A 2D model moves in its plane: no z velocity in a load that prescribes one."""
+    """A 2D model lies and moves in its plane (a chain along x): no z velocity in a load that
+    prescribes one, no z in a load's components (``dofs = "z"`` held nothing), a body's size,
+    origin, the impactor's vectors or a support's centre; a chain's size is its length [Lx]."""
     if case.lattice.dimension != 2:
         return
     for i, load in enumerate(case.loads):
         if load.kind in ("velocity", "initial_velocity") and load.velocity[2] != 0:
             fail(f"loads.{i}.velocity: a 2D model has no z velocity")
+        if "z" in load.dofs and load.dofs != "xyz":
+            fail(f"loads.{i}.dofs = {load.dofs!r}: a 2D model has no z motion (give a subset of 'xy')")
+    flat = case.lattice.kind == "chain"
+    for b, body in enumerate(case.bodies):
+        if body.size[2] != 0 or flat and body.size[1] != 0:
+            fail(f"geometry.bodies.{b}.size = {list(body.size)}: a {'chain' if flat else '2D lattice'} has no "
+                 f"{'y or z' if flat else 'z'} extent (give [Lx{'' if flat else ', Ly'}])")
+        if body.origin[2] != 0:
+            fail(f"geometry.bodies.{b}.origin = {list(body.origin)}: a 2D model lies at z = 0")
+    vectors = [] if case.impactor is None else [
+        (f"impactor.{key}", getattr(case.impactor, key)) for key in ("position", "velocity", "gravity")]
+    vectors += [(f"supports.{i}.center", s.center) for i, s in enumerate(case.supports)]
+    for key, v in vectors:
+        if v[2] != 0:
+            fail(f"{key} = {list(v)}: a 2D model has no z component")
+
+
+def phase_regions(case):
+    """Every region of a phase overlaps some body (in the x-y plane)."""
+    from .geometry import box_meets, circle_meets, rectangle
+
+    boxes = [rectangle(b) for b in case.bodies]
+    for i, phase in enumerate(case.phases):
+        for key, regions, meets in (("circles", phase.circles, lambda lo, hi, c: circle_meets(lo, hi, c[:2], c[2])),
+                                    ("boxes", phase.boxes, box_meets)):
+            for j, region in enumerate(regions):
+                if not any(meets(lo, hi, region) for lo, hi in boxes):
+                    fail(f"phases.{i}.{key}.{j} = {list(region)}: misses every body")
 
 
 def thermal_model(case):
@@ -187,4 +217,4 @@ def rigid_reach(case):
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
 #: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
-          planar_velocities, thermal_model, load_magnitudes, rigid_reach)
+          planar_velocities, thermal_model, load_magnitudes, rigid_reach, phase_regions)

@@ -2,10 +2,12 @@
 
 from typing import Annotated
 
+import numpy as np
 from pydantic import BeforeValidator, ConfigDict, WithJsonSchema, model_validator
 
 from .fields import REQUIRED, Choice, Int, Items, Num, Spec, Text, Vector, _field, _is_number, fail, pad3, vector
 from .fields import vector_schema
+from ..lattice import RANDOM_HOLES_MAX
 
 
 def optional_name(schema):
@@ -41,6 +43,26 @@ class RandomHolesSpec(Spec):
         if self.radius_max < self.radius_min:
             fail(f"{{loc}}.radius_max = {self.radius_max:g}: must be >= radius_min = {self.radius_min:g}")
         return self
+
+
+def rectangle(body):
+    """(lo, hi) of the body's box in the x-y plane, m (holes, notches and phases cut it there)."""
+    lo = np.asarray(body.origin[:2])
+    return lo, lo + np.asarray(body.size[:2])
+
+
+def circle_meets(lo, hi, centre, radius):
+    """Whether the open disc (centre, radius) overlaps the rectangle [lo, hi]."""
+    return float(np.linalg.norm(np.clip(centre[:2], lo, hi) - np.asarray(centre[:2]))) < radius
+
+
+def box_meets(lo, hi, box):
+    """Whether the box [xlo, xhi, ylo, yhi] overlaps the rectangle [lo, hi]."""
+    return box[0] <= hi[0] and box[1] >= lo[0] and box[2] <= hi[1] and box[3] >= lo[1]
+
+
+def _span(lo, hi):
+    return f"[{lo[0]:g}, {hi[0]:g}] x [{lo[1]:g}, {hi[1]:g}] m"
 
 
 def _size(v):
@@ -82,6 +104,31 @@ class BodySpec(Spec):
     @classmethod
     def default_name(cls, data, i):
         return f"body{i}"
+
+    @model_validator(mode="after")
+    def _cuts(self):
+        """Every hole and notch cuts the body; random holes fit in it (in the x-y plane)."""
+        lo, hi = rectangle(self)
+        for j, h in enumerate(self.holes):
+            if not circle_meets(lo, hi, h.center, h.radius):
+                fail(f"{{loc}}.holes.{j}: the circle at {list(h.center[:2])} m, radius {h.radius:g} m, misses the "
+                     f"body {_span(lo, hi)}")
+        for j, n in enumerate(self.notches):
+            if n[0] > n[1] or n[2] > n[3]:
+                fail(f"{{loc}}.notches.{j} = {list(n)}: need xlo <= xhi and ylo <= yhi")
+            if not box_meets(lo, hi, n):
+                fail(f"{{loc}}.notches.{j} = {list(n)}: misses the body {_span(lo, hi)}")
+        holes = self.random_holes
+        if holes is not None and holes.area_fraction > 0:
+            need, room = 2 * (holes.radius_min + holes.margin), float(min(hi - lo))
+            if need > room:
+                fail(f"{{loc}}.random_holes: the smallest hole and its margins, 2 (radius_min + margin) = {need:g} m, "
+                     f"do not fit across the body ({room:g} m)")
+            most = holes.area_fraction * float(np.prod(hi - lo)) / (np.pi * holes.radius_min ** 2) + 1
+            if most > RANDOM_HOLES_MAX:
+                fail(f"{{loc}}.random_holes: up to {most:,.0f} holes of radius_min = {holes.radius_min:g} m, above "
+                     f"{RANDOM_HOLES_MAX:,} (raise radius_min or lower area_fraction)")
+        return self
 
 
 class GeometrySpec(Spec):
