@@ -167,6 +167,38 @@ def test_bodies_apart_and_the_old_checks_still_pass():
     assert edge.n_particles > model("poisson_fracture_021").n_particles
 
 
+# issue 22: names unique, the case's name a plain folder name, one run length (case/document.py, protocol.py)
+NAME_RULE = r": must be a plain folder name, the default run directory runs/<name>: letters, digits, _ - and \., not starting"
+BAD_NAMES = [
+    (("wave_2d_dynamic", "loads.1.name='push'"), r"^loads: names must be unique, got \['push', 'push'\]$"),
+    (("wave_2d_dynamic", "geometry.bodies=[{name='a', size=[0.1, 0.01]}, {name='a', origin=[0.2, 0], size=[0.05, 0.01]}]"),
+     r"^geometry\.bodies: names must be unique, got \['a', 'a'\]$"),
+    (("wave_2d_dynamic", "outputs.probes.1.name='L4'"), r"^outputs\.probes: names must be unique, got \['L4', 'L4'\]$"),
+    (("wave_2d_dynamic", "protocol={duration=1e-4, n_steps=100}"),
+     r"^protocol: give duration \(s\) or n_steps, not both \(duration = 0\.0001, n_steps = 100\)"),
+    (("wave_2d_dynamic", "name='" + "x" * 300 + "'"), r"^case\.name = 'x{40}'\.\.\. \(300 characters\)" + NAME_RULE),
+    (("wave_2d_dynamic", 'name="a\\u0000b"'), r"^case\.name = 'a\\x00b'" + NAME_RULE),
+    (("wave_2d_dynamic", "name='../../x'"), r"^case\.name = '\.\./\.\./x'" + NAME_RULE),
+    (("wave_2d_dynamic", "name='.hidden'"), r"^case\.name = '\.hidden'" + NAME_RULE),
+    (("wave_2d_dynamic", "name='a b'"), r"^case\.name = 'a b'" + NAME_RULE),
+]
+
+
+@pytest.mark.parametrize("overrides,message", BAD_NAMES, ids=[row[0][-1][:30] for row in BAD_NAMES])
+def test_bad_names(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        model(*overrides)
+
+
+def test_set_of_one_run_length_replaces_the_other():
+    """duration and n_steps are one choice: --set of either drops the case's other."""
+    c = case("wave_2d_dynamic", "protocol.n_steps=100")
+    assert (c.protocol.n_steps, c.protocol.duration) == (100, None)
+    c = case("wave_2d_dynamic", "protocol.n_steps=100", "protocol.duration=1e-4")
+    assert (c.protocol.n_steps, c.protocol.duration) == (None, 1e-4)
+    assert case("wave_2d_dynamic", "name='ok-1.2_x'").name == "ok-1.2_x"
+
+
 def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hlpm_lammps.cli", *args], capture_output=True, text=True,
                           env=hlpm_env(), cwd=cwd, timeout=300)
@@ -329,6 +361,12 @@ TABLE = [
      r"phases\.0\.circles\.0 = .*: misses every body"),
     ("overlapping bodies", ["run", WAVE2D, "--set", "geometry.bodies=[{name='a', size=[0.127, 0.01213]}, {name='b', size=[0.05, 0.01213]}]"],
      r"geometry\.bodies 'a' and 'b' overlap: 758 particles of 'b'"),
+    # issue 22: names
+    ("duplicate load names", ["run", WAVE2D, "--set", "loads.1.name='push'"], r"loads: names must be unique"),
+    ("duration and n_steps", ["run", WAVE2D, "--set", "protocol={duration=1e-4, n_steps=100}"], r"protocol: give duration \(s\) or n_steps, not both"),
+    ("300-character name", ["run", WAVE2D, "--set", "name='" + "x" * 300 + "'"], r"case\.name = 'x{40}'\.\.\. \(300 characters\): must be a plain"),
+    ("NUL in the name", ["run", WAVE2D, "--set", 'name="a\\u0000b"'], r"case\.name = 'a\\x00b': must be a plain folder name"),
+    ("name ../../x", ["run", WAVE2D, "--set", "name='../../x'"], r"case\.name = '\.\./\.\./x': must be a plain folder name"),
 ]
 
 

@@ -1,5 +1,6 @@
 """The whole case file: :class:`Case`, its cross-table checks and the resolved dict."""
 
+import re
 from typing import Annotated
 
 from pydantic import BeforeValidator, Field, model_validator
@@ -13,9 +14,16 @@ from .specs import InteractionSpec, LatticeSpec, MaterialSpec
 from .thermal import PhaseSpec, ThermalSpec
 
 
+NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")  # a plain folder name: runs/<name>
+
+
 def _name(v):
     if not isinstance(v, str) or not v:
         fail("case.name is required (a non-empty string)")
+    if not NAME.fullmatch(v):
+        shown = repr(v) if len(v) <= 40 else f"{v[:40]!r}... ({len(v)} characters)"
+        fail(f"case.name = {shown}: must be a plain folder name, the default run directory runs/<name>: letters, "
+             "digits, _ - and ., not starting with a dot, at most 100 characters")
     return v
 
 
@@ -58,6 +66,9 @@ class Case(Spec):
             fail(f"geometry.bodies: names must be unique, got {names}")
         if self.outputs.spall_body and self.outputs.spall_body not in names:
             fail(f"outputs.spall_body = {self.outputs.spall_body!r}: no such body; bodies: {', '.join(names)}")
+        loads = [load.name for load in self.loads]
+        if len(set(loads)) != len(loads):
+            fail(f"loads: names must be unique, got {loads}")
         for i, load in enumerate(self.loads):
             if load.body and load.body not in names:
                 fail(f"loads.{i}.body = {load.body!r}: no such body{hint(load.body, names)}; "

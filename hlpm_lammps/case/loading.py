@@ -43,7 +43,7 @@ class LoadSpec(Spec):
     where: Annotated[str | tuple[float, ...], BeforeValidator(_where),
                      WithJsonSchema({"anyOf": [{"type": "string", "enum": list(FACES)}, vector_schema((2, 4, 6))]}),
                      _field(REQUIRED, f"the particles: {_WHERE}")]
-    name: Text(REQUIRED, "load name (default <kind><i>, i its index in loads)")
+    name: Text(REQUIRED, "load name, unique (default <kind><i>, i its index in loads)")
     stress: Num(None, "traction: normal stress on the face, Pa (> 0 pushes into the body)")
     velocity: Vector((1, 2, 3), None, "velocity and initial_velocity: [vx, vy, vz], m/s", pad=True)
     dofs: Annotated[str, BeforeValidator(_dofs), _field("xyz", "the components it acts on: a subset of 'xyz'")]

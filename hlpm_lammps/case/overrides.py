@@ -21,9 +21,14 @@ def apply_override(raw, assignment):
     set_value(raw, key, parse_value(text))
 
 
+#: keys that are one choice: setting one drops the other (a case gives duration or n_steps)
+EITHER = {"protocol.n_steps": "duration", "protocol.duration": "n_steps"}
+
+
 def set_value(raw, key, value):
     """Set the raw case dict's value at dotted KEY (``material.nu``, ``loads.0.stress``) to value,
-    as ``--set`` does (tables made where missing, array items by index)."""
+    as ``--set`` does (tables made where missing, array items by index; ``protocol.n_steps``
+    replaces the case's ``protocol.duration`` and the other way round)."""
     parts = key.strip().split(".")
     node = raw
     for i, part in enumerate(parts[:-1]):
@@ -43,3 +48,5 @@ def set_value(raw, key, value):
         node[int(last)] = value
     else:
         node[last] = value
+        if key.strip() in EITHER:
+            node.pop(EITHER[key.strip()], None)

@@ -12,7 +12,7 @@ METRICS = ("wave_speed", "spall", "fracture", "impact")
 
 
 class ProtocolSpec(Spec):
-    """[protocol]: the time step and the run's length (duration or n_steps)."""
+    """[protocol]: the time step and the run's length (duration or n_steps, one of them)."""
 
     PATH = "protocol"
 
@@ -34,6 +34,9 @@ class ProtocolSpec(Spec):
     def _length(self):
         if self.n_steps is None and self.duration is None:
             fail("{loc}: give duration (s) or n_steps")
+        if self.n_steps is not None and self.duration is not None:
+            fail(f"{{loc}}: give duration (s) or n_steps, not both (duration = {self.duration:g}, n_steps = "
+                 f"{self.n_steps}); --set of one replaces the other")
         return self
 
 
