@@ -68,7 +68,7 @@ def run(case_or_path, engine="lammps", out=None, set=None, overwrite=False, prog
 
 class Series(Mapping):
     """series.dat's columns by name, each a read-only float64 (counts and steps: int64) numpy array
-    in SI with one value per row (every outputs.series_every steps).
+    in SI with one value per row (every outputs.series_every steps, and the last step).
 
     Names: results.h5's for the main ones (step, time_s, kinetic_J, potential_J, work_of_loads_J,
     bonds_broken, released_by_breaks_J; a thermal run's heating_time_s, max_temperature_K,

@@ -196,7 +196,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         force_pass()
         add_power()
         st.v += dtfm * st.f
-        if step % model.series_every == 0:
+        if step % model.series_every == 0 or step == model.n_steps:  # the last step too, as the deck
             series.record(st)
         if step % model.dump_every == 0 or step == model.n_steps:  # the last step too, as the deck
             dump.write_frame(step, st.x, st.v, field.bonds.pairs, temperatures())

@@ -273,7 +273,8 @@ def render(model, with_plugin=False):
         thermo_every=model.thermo_every,
         thermo_extra=broken_column(model).name,
         n_steps=model.n_steps,
-        final_frame="\n".join(final_frame(model)),
+        last_row_fix="\n".join(last_row(model)[0]),
+        final_frame="\n".join(last_row(model)[1] + final_frame(model)),
     )
     text = resources.files("hlpm_lammps.templates").joinpath("in.lmp").read_text()
     return Template(text).substitute(subs)
@@ -289,6 +290,26 @@ def _sum_fixes(text):
 def dump_extra(model):
     """The dump's columns after v_fd: a thermal model's temperature d_T (K)."""
     return "" if model.thermal is None else " d_T"
+
+
+LAST_ROW_FIX = "serieslast"
+
+
+def last_row(model):
+    """(lines before the run, lines after it) that give series.dat a row at the last step when it
+    is no multiple of outputs.series_every (fix series writes every series_every steps): a second
+    fix ave/time of the same values, sampled at the last step only (and at step 0, unwritten),
+    whose values a print appends after the run in fix series' format ("%d" and " %.17g"), so
+    the rows before it stay as they were and plain lmp -in writes it too."""
+    n, every = model.n_steps, model.series_every
+    if n % every == 0:
+        return ["# (the last step is a series row)"], []
+    names = series_names(model)
+    fields = " ".join(f"$(f_{LAST_ROW_FIX}[{i + 1}]:%.17g)" for i in range(len(names)))
+    return ([f"fix             {LAST_ROW_FIX} all ave/time 1 1 {n} {' '.join(names)}  # the last step's row, "
+             "printed after the run"],
+            ["# the last step, off the series interval: its row appended",
+             f'print           "{n} {fields}" append series.dat screen no'])
 
 
 def final_frame(model):
@@ -334,6 +355,8 @@ def resume_deck(text, step):
             line = line.replace(f" log {BREAK_LOG}", f" append {BREAK_LOG}")
         elif w[:2] == ["fix", "series"]:
             line = line.replace(" file series.dat", f" file {RESUMED_SERIES}")  # merged by the driver
+        elif w[:1] == ["print"]:
+            line = line.replace(" append series.dat", f" append {RESUMED_SERIES}")  # last_row's, merged too
         out.append(line)
         if w[:1] == ["dump"] and w[1] in ("traj", "bonds"):
             out.append(f"dump_modify     {w[1]} append yes delay {step + 1}")
