@@ -73,8 +73,8 @@ def _warn_health(summary):
     from .analysis.health import warnings
 
     if not summary.get("complete", True):
-        print(f"hlpm: warning: incomplete run: it reached step {summary['last_step']} of {summary['n_steps']}",
-              file=sys.stderr)
+        planned = summary.get("n_steps_planned", summary["n_steps"])  # (summaries before it: n_steps was the plan)
+        print(f"hlpm: warning: incomplete run: it reached step {summary['last_step']} of {planned}", file=sys.stderr)
     for line in warnings(summary["health"]):
         print(f"hlpm: warning: {line}", file=sys.stderr)
 

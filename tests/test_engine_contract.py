@@ -37,9 +37,9 @@ UNITS = {"m", "m/s", "s", "J", "N", "1"}
 SUMMARY_TYPES = {
     "case": str, "engine": str, "n_particles": int, "n_bonds": int, "n_angles": int, "n_steps": int,
     "dt_s": float, "dt_stable_s": float, "wall_s": float, "bonds_broken": int, "energy": dict, "metrics": dict,
-    "health": dict, "complete": bool, "last_step": int,
+    "health": dict, "complete": bool, "last_step": int, "n_steps_planned": int,
 }
-CHECK_KEYS = {"ok", "value", "bound", "unit", "what"}
+CHECK_KEYS = {"ok", "value", "bound", "unit", "what"}  # and a failed energy_balance's "hint"
 ENERGY_TYPES = {
     "initial_J": float, "final_J": float, "relative_drift": float, "released_by_breaks_J": float,
     "released_method": str, "work_of_loads_J": float, "definition": str,
@@ -131,7 +131,9 @@ class TestEngineContract:
     def test_series_rows_and_time(self, run, model):
         s = read_series(run.outdir / "series.dat")
         every = model.series_every
-        np.testing.assert_array_equal(s["TimeStep"], np.arange(0, model.n_steps + 1, every))
+        want = np.arange(0, model.n_steps + 1, every)
+        want = np.append(want, model.n_steps) if want[-1] != model.n_steps else want  # a row at the last step too
+        np.testing.assert_array_equal(s["TimeStep"], want)
         np.testing.assert_allclose(s["v_t"], s["TimeStep"] * model.dt, rtol=1e-12, atol=0)
 
     def test_dump_frames(self, run, model):
@@ -189,7 +191,7 @@ class TestEngineContract:
         assert set(s) == set(SUMMARY_TYPES)
         for key, t in SUMMARY_TYPES.items():
             assert isinstance(s[key], t) and (t is bool or not isinstance(s[key], bool)), key
-        assert s["complete"] and s["last_step"] == model.n_steps
+        assert s["complete"] and s["last_step"] == s["n_steps"] == s["n_steps_planned"] == model.n_steps
         assert set(s["energy"]) == set(ENERGY_TYPES)
         for key, t in ENERGY_TYPES.items():
             assert isinstance(s["energy"][key], t), key
@@ -201,7 +203,8 @@ class TestEngineContract:
         h = s["health"]
         assert h["ok"] == all(c["ok"] for c in h["checks"].values())
         assert {"energy_balance", "fastest_particle", "walls_crossed"} <= set(h["checks"])
-        assert all(set(c) == CHECK_KEYS and isinstance(c["ok"], bool) for c in h["checks"].values())
+        assert all(set(c) - {"hint"} == CHECK_KEYS and isinstance(c["ok"], bool) for c in h["checks"].values())
+        assert all(c["ok"] == (c["value"] <= c["bound"]) for c in h["checks"].values())  # one orientation
 
     def test_results_h5_units_and_types(self, run, model):
         """Every dataset has a units attribute (one of UNITS, never empty; one per column for the
@@ -223,7 +226,7 @@ class TestEngineContract:
         for k in ("series/step", "series/bonds_broken", "broken_bonds", "final/id", "final/body"):
             assert seen[k][1] == np.int64, k
         assert seen["final/rigid"][1] == bool
-        rows = model.n_steps // model.series_every + 1
+        rows = -(-model.n_steps // model.series_every) + 1  # every series_every steps, and the last step
         for k in ("series/step", "series/time_s", "series/kinetic_J", "series/potential_J", "series/work_of_loads_J",
                   "series/bonds_broken", "series/released_by_breaks_J"):
             assert seen[k][2] == (rows,), k

@@ -42,13 +42,13 @@ OK_ENERGY = {"relative_drift": 0.0}
 
 def test_clean_run_is_healthy(tmp_path):
     block = health(_rundir(tmp_path, [(0, X, V), (10, X, V)]), _info([WALL]), {}, OK_ENERGY)
-    assert block["ok"] and set(block["checks"]) == {"energy_balance", "fastest_particle", "walls_crossed"}
+    assert block["ok"] and set(block["checks"]) == {"nothing_ran", "energy_balance", "fastest_particle", "walls_crossed"}
     assert warnings(block) == []
 
 
 @pytest.mark.parametrize("drift,ok", [(0.5 * ENERGY_TOL, True), (-2 * ENERGY_TOL, False)])
 def test_energy_balance(tmp_path, drift, ok):
-    block = health(_rundir(tmp_path, [(0, X, V)]), _info(), {}, {"relative_drift": drift})
+    block = health(_rundir(tmp_path, [(0, X, V), (10, X, V)]), _info(), {}, {"relative_drift": drift})
     assert block["checks"]["energy_balance"]["ok"] is ok and block["ok"] is ok
 
 
@@ -117,8 +117,9 @@ def test_interpenetration_where_contact_is_on(tmp_path, gap, ok):
     x[3] = x[0] - [gap * R0, 0.0, 0.0]  # gap from particle 0, over r0 from the others
     d = _rundir(tmp_path, [(0, x, V)])
     block = health(d, _info(), {"interaction": {"contact": True}}, OK_ENERGY)
-    assert block["checks"]["interpenetration"]["bound"] == MIN_GAP * R0
-    assert block["checks"]["interpenetration"]["ok"] is ok
+    check = block["checks"]["interpenetration"]
+    assert check["bound"] == 1 - MIN_GAP and check["value"] == pytest.approx(1 - gap)  # 1 - d / r0, ok when <= bound
+    assert check["ok"] is ok
     assert "interpenetration" not in health(d, _info(), {}, OK_ENERGY)["checks"]  # contact off: not checked
 
 

@@ -1,10 +1,15 @@
 """Run health: what a careful user checks by hand before trusting a run, checked and reported.
 
-Each check gives its figure, its bound and whether it holds; summary.json's ``health`` block has
-them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
+Each check gives its figure, its bound and whether it holds, always oriented the same way: a
+check holds when its value <= its bound.  summary.json's ``health`` block has them all and ``ok``
+(every check holds).  The checks (docs/outputs.md#health):
 
+- ``nothing_ran``: 1 when the run reached no step past step 0 (its other checks hold vacuously
+  then), else 0; bound 0;
 - ``energy_balance``: |energy.relative_drift| <= ENERGY_TOL (the balance of KE + PE + released
-  energy against the work of the loads, relative to the run's largest KE + PE);
+  energy against the work of the loads, relative to the run's largest KE + PE); a failed one
+  carries a ``hint``: the protocol.dt_safety (or protocol.dt) estimated to pass, the drift being
+  second order in dt;
 - ``fastest_particle``: no specimen particle, at any series row (series column ``c_kemax``, the
   largest kinetic energy of one: speed sqrt(2 KE / m); in any dump frame for a run without it),
   faster than the lattice's long-wave speed plus the largest prescribed speed (impactor launch,
@@ -18,8 +23,9 @@ them all and ``ok`` (every check holds).  The checks (docs/outputs.md#health):
   read for this check;
 - ``relaxation`` (thermal runs, in place of ``energy_balance``): the lattice has relaxed at the
   end of each thermal step whose relaxation broke nothing (analysis/thermal.py);
-- ``interpenetration`` (post-fracture contact on): no two specimen particles closer than
-  MIN_GAP x r0 in the last frame.
+- ``interpenetration`` (post-fracture contact on): the closest two specimen particles of the
+  last frame compressed by at most 1 - MIN_GAP, value 1 - d_min / r0 (no two closer than
+  MIN_GAP x r0).
 """
 
 from dataclasses import dataclass
@@ -32,10 +38,38 @@ from ..rigid import SURFACE_OFFSET
 ENERGY_TOL = 0.01  # |relative_drift| a run may show
 MIN_GAP = 0.5  # with contact on, particles closer than this many r0 have overrun it
 WALL_SLACK = 0.5  # r0: how far past a held face or into a rigid body's contact zone counts as crossed
+DT_MARGIN = 0.8  # the suggested time step's margin below the one estimated to meet ENERGY_TOL exactly
 
 
-def _check(value, bound, ok, unit, what):
-    return {"ok": bool(ok), "value": value, "bound": bound, "unit": unit, "what": what}
+def _check(value, bound, unit, what, **extra):
+    """One check: it holds when value <= bound (every check is oriented so)."""
+    return {"ok": bool(value <= bound), "value": value, "bound": bound, "unit": unit, "what": what, **extra}
+
+
+def _two_digits_down(x):
+    """x rounded down to two significant digits (a suggested value that stays on the safe side)."""
+    if not x > 0 or not np.isfinite(x):
+        return 0.0
+    scale = 10.0 ** (np.floor(np.log10(x)) - 1)
+    return float(np.floor(x / scale) * scale)
+
+
+def dt_hint(drift, case, info):
+    """The time step estimated to bring |drift| under ENERGY_TOL, as a line naming the case key to
+    set: protocol.dt_safety, or protocol.dt where the case sets dt itself.  Velocity Verlet's
+    energy error is second order in dt, so dt x sqrt(ENERGY_TOL / |drift|), less DT_MARGIN's
+    margin; an estimate (a drift that does not come from the time step does not shrink so)."""
+    factor = DT_MARGIN * float(np.sqrt(ENERGY_TOL / abs(drift)))
+    proto = case.get("protocol", {})
+    how = f"an estimate: the drift goes as dt^2, so dt x sqrt({ENERGY_TOL:g} / {abs(drift):.3g}) x {DT_MARGIN:g}"
+    if proto.get("dt") is not None:
+        return f"protocol.dt = {_two_digits_down(proto['dt'] * factor):.2g} s would likely pass ({how})"
+    safety = proto.get("dt_safety")
+    if safety is None and info.get("dt_stable_s"):
+        safety = info["dt_s"] / info["dt_stable_s"]
+    if safety is None:
+        return f"a time step {_two_digits_down(factor):.2g} times this one would likely pass ({how})"
+    return f"--set protocol.dt_safety={_two_digits_down(safety * factor):.2g} would likely pass ({how})"
 
 
 def _speed_bound(info):
@@ -165,22 +199,30 @@ def scan_dump(rundir, info, series=None):
     return DumpScan(fastest, crossed, first, last)
 
 
-def health(rundir, info, case, energy, scan=None, series=None):
+def health(rundir, info, case, energy, scan=None, series=None, last_step=None):
     """The health block of summary.json for a finished run directory (scan: its scan_dump, when
-    the caller has one; series: its series.dat, needed for a thermal run's relaxation check)."""
+    the caller has one; series: its series.dat, needed for a thermal run's relaxation check;
+    last_step: the last step it reached, default the later of the last dump frame's and the last
+    series row's)."""
     n, r0 = info["n_particles"], info["r0_m"]
     scan = scan or scan_dump(rundir, info, series)
     fastest, crossed = scan.fastest, scan.crossed
-    drift = energy["relative_drift"]
+    if last_step is None:
+        rows = series.get("TimeStep", ()) if series is not None else ()
+        last_step = max(int(scan.last[0]) if scan.last is not None else 0, int(rows[-1]) if len(rows) else 0)
+    drift = abs(energy["relative_drift"])
     bound = _speed_bound(info)
     checks = {
-        "energy_balance": _check(drift, ENERGY_TOL, abs(drift) <= ENERGY_TOL, "1",
-                                 "abs(relative drift) of KE + PE + released - work of loads"),
-        "fastest_particle": _check(fastest, bound, fastest <= bound, "m/s",
+        "nothing_ran": _check(int(last_step <= 0), 0, "1", "1 when the run reached no step past step 0 (then every "
+                              "other check holds vacuously), else 0"),
+        "energy_balance": _check(drift, ENERGY_TOL, "1", "abs(relative drift) of KE + PE + released - work of loads"),
+        "fastest_particle": _check(fastest, bound, "m/s",
                                    "fastest specimen particle at any series row; bound: wave speed + largest prescribed speed"),
-        "walls_crossed": _check(crossed, 0, crossed == 0, "particles",
+        "walls_crossed": _check(crossed, 0, "particles",
                                 f"most specimen particles in one frame beyond a held face or inside a rigid body by > {WALL_SLACK} r0"),
     }
+    if not checks["energy_balance"]["ok"]:
+        checks["energy_balance"]["hint"] = dt_hint(drift, case, info)
     if info.get("thermal") and series is not None:
         # thermal strain and the relaxation's damping do work the series does not count: the
         # quasi-static check stands in for the energy balance (analysis/thermal.py)
@@ -188,16 +230,22 @@ def health(rundir, info, case, energy, scan=None, series=None):
 
         del checks["energy_balance"]
         value, bound, what = relaxation_check(series, info)
-        checks["relaxation"] = _check(value, bound, value <= bound, "1", what)
+        checks["relaxation"] = _check(value, bound, "1", what)
     if case.get("interaction", {}).get("contact") and scan.last is not None:
         cols = scan.last[2]
         gap = _closest_pair(np.column_stack([cols["x"], cols["y"], cols["z"]])[:n], r0)
-        checks["interpenetration"] = _check(gap, MIN_GAP * r0, gap >= MIN_GAP * r0, "m",
-                                            "closest two specimen particles in the last frame")
-    return {"ok": all(c["ok"] for c in checks.values()), "checks": checks}
+        squeeze = 1.0 - gap / r0 if np.isfinite(gap) else -1.0  # (a lone particle: nothing is near it)
+        checks["interpenetration"] = _check(squeeze, 1.0 - MIN_GAP, "1",
+                                            f"1 - d / r0 of the closest two specimen particles in the last frame "
+                                            f"(d = {gap:.4g} m; bound: d >= {MIN_GAP} r0)")
+    return {"ok": all(c["ok"] for c in checks.values()), "rule": RULE, "checks": checks}
+
+
+RULE = "a check holds when value <= bound"
 
 
 def warnings(block):
-    """One line per failed check, for the command line."""
-    return [f"health: {name} failed: {c['value']:.4g} {c['unit']} against {c['bound']:.4g} ({c['what']})"
+    """One line per failed check, for the command line (a failed energy balance's with its hint)."""
+    return [f"health: {name} failed: {c['value']:.4g} {c['unit']} against a bound of {c['bound']:.4g} ({c['what']})"
+            + (f"; {c['hint']}" if c.get("hint") else "")
             for name, c in block["checks"].items() if not c["ok"]]

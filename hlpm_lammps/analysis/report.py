@@ -118,7 +118,8 @@ def rows_for(rundir, summary, case, info):
 
     block = summary.get("health") or health(rundir, info, case, summary["energy"])  # runs from before the health block
     for name, c in block["checks"].items():
-        rows.append(_row(f"health: {name} ({c['unit']})", c["value"], "-", f"{c['what']}; bound {c['bound']:.4g}", c["ok"]))
+        rows.append(_row(f"health: {name} ({c['unit']})", c["value"], "-", f"{c['what']}; ok when <= {c['bound']:.4g}",
+                         c["ok"]))
     return rows
 
 
@@ -177,7 +178,8 @@ def report(dirs, out_dir=None):
         info = json.loads((d / "model.json").read_text())
         with open(d / "case.toml", "rb") as fh:
             case = tomllib.load(fh)
-        incomplete = ([f"**Incomplete run: it reached step {summary['last_step']} of {summary['n_steps']}**; "
+        planned = summary.get("n_steps_planned", summary["n_steps"])  # (summaries before it: n_steps was the plan)
+        incomplete = ([f"**Incomplete run: it reached step {summary['last_step']} of {planned}**; "
                        "its figures stop there.", ""] if not summary.get("complete", True) else [])
         lines += [f"## {summary['case']} ({summary['engine']})", "", *incomplete, case.get("description", ""), "",
                   f"{summary['n_particles']} particles, {summary['n_bonds']} bonds, {summary['n_angles']} angles, "

@@ -98,7 +98,7 @@ def analyse(rundir, engine=None, wall_s=None):
     frame = scan.last
     metrics, tips = _metrics(rundir, case, info, series, log, scan)
     # the last step reached: the last dump frame's (both engines dump the run's last step, after
-    # it; series.dat's rows come every outputs.series_every steps only)
+    # it, and write a series row there; an interrupted run's last series row may come before it)
     last_step = max(int(frame[0]) if frame is not None else 0, int(series["TimeStep"][-1]) if len(series["TimeStep"]) else 0)
     summary = {
         "case": info["case"],
@@ -106,17 +106,18 @@ def analyse(rundir, engine=None, wall_s=None):
         "n_particles": info["n_particles"],
         "n_bonds": info["n_bonds"],
         "n_angles": info["n_angles"],
-        "n_steps": info["n_steps"],
+        "n_steps": last_step,  # steps run
+        "n_steps_planned": info["n_steps"],
         "dt_s": info["dt_s"],
         "dt_stable_s": info["dt_stable_s"],
         "wall_s": wall_s,
         "complete": bool(last_step == info["n_steps"]),
         "last_step": last_step,
-        "bonds_broken": int(series[info["series_columns"][3]][-1]),  # deck.broken_column
+        "bonds_broken": int(series[info["series_columns"][3]][-1]),  # deck.broken_column, at the last series row
         "energy": balance.summary(),
         "metrics": metrics,
     }
-    summary["health"] = health(rundir, info, case, summary["energy"], scan, series)
+    summary["health"] = health(rundir, info, case, summary["energy"], scan, series, last_step=last_step)
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame, tips)
     draw(rundir, rundir, summary, info, case, asked=True, series=series, frame=frame, tips=tips)
     atomic_write_json(rundir / "summary.json", summary)
