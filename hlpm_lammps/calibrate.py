@@ -41,12 +41,18 @@ def specimen_case(case, rows=61):
 
 
 MIN_ROWS = 21  # fewer rows: the edge error (O(1/rows)) exceeds a few per cent
+# more rows: the strip's particles grow as rows^2 (401 rows: 164,611 particles, 47 s and 1.6 GB
+# measured on one core, the edge error already 1e-4)
+MAX_ROWS = 401
 
 
 def calibrate(case, rows=61):
     """Returns dict(E_target_Pa, E_measured_Pa, nu_target, nu_measured, law, ...)."""
     if rows < MIN_ROWS:
         raise CaseError(f"--rows {rows}: the calibration strip needs >= {MIN_ROWS} rows (its edge error grows as 1/rows)")
+    if rows > MAX_ROWS:
+        raise CaseError(f"--rows {rows}: at most {MAX_ROWS} rows (the strip's particles grow as rows^2: {MAX_ROWS} rows "
+                        "took 47 s and 1.6 GB, its edge error 1e-4)")
     spec = specimen_case(case, rows)
     model = build_model(spec)
     r = tension_test(model)

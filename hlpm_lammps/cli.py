@@ -93,10 +93,11 @@ def cmd_deck(args):
 
 
 def cmd_verify(args):
-    from .verify import compare, report_lines
+    from .verify import check_ranks, compare, report_lines
 
     case = _case(args)
-    opts = dict(progress=not args.quiet, ranks=args.ranks, overwrite=args.overwrite)
+    check_ranks(args.ranks, args.force_ranks)  # before a temporary folder is made
+    opts = dict(progress=not args.quiet, ranks=args.ranks, overwrite=args.overwrite, force_ranks=args.force_ranks)
     if args.out or args.keep:
         base = args.out or tempfile.mkdtemp(prefix=f"hlpm-verify-{case.name}-")
         out = compare(case, base, **opts)
@@ -248,7 +249,9 @@ def parser():
     with_case(v)
     v.add_argument("--out", help="folder for the three run directories: reference, lammps and lammps_twin "
                    "(default: a temporary one)")
-    v.add_argument("--ranks", type=int, default=1, help="MPI ranks of the LAMMPS run (mpiexec -n RANKS; default 1)")
+    v.add_argument("--ranks", type=int, default=1, help="MPI ranks of the LAMMPS run (mpiexec -n RANKS; default 1; "
+                   "at most the cores)")
+    v.add_argument("--force-ranks", action="store_true", help="allow --ranks above the cores (they share cores)")
     v.add_argument("--keep", action="store_true", help="keep the runs (in a new temporary folder, printed) when no --out")
     v.add_argument("--overwrite", action="store_true", help="replace runs already in --out")
     v.add_argument("--quiet", action="store_true")
@@ -256,7 +259,7 @@ def parser():
 
     c = sub.add_parser("calibrate", help="virtual tension test: measured E, nu of the case's lattice and law")
     with_case(c)
-    c.add_argument("--rows", type=int, default=61, help="rows of the 2D calibration strip (>= 21)")
+    c.add_argument("--rows", type=int, default=61, help="rows of the 2D calibration strip (21 to 401)")
     c.set_defaults(func=cmd_calibrate)
 
     rp = sub.add_parser("report", help="report.md + PNGs of run directories against the paper's numbers")
@@ -290,6 +293,14 @@ def main(argv=None):
         return args.func(args)
     except CaseError as exc:
         print(f"hlpm: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a full disk or a read-only folder met outside the writers that say so themselves
+        from .errors import failure_line
+
+        line = failure_line(exc)
+        if line is None:
+            raise
+        print(f"hlpm: error: {line}", file=sys.stderr)
         return 2
 
 

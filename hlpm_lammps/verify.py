@@ -28,14 +28,19 @@ no horizon or the difference past it is round-off's (within CHAOS_FACTOR of the 
 """
 
 import json
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from .analysis.bonds import broken_bond_log
+from .errors import CaseError
 from .io.dump import iter_dump
 
 # max |u_a - u_b| over the specimen / the largest |u| of the run (the engines agree to round-off;
@@ -161,23 +166,102 @@ def compare_rundirs(dirs):
     return out
 
 
+def check_ranks(ranks, force=False):
+    """CaseError unless 1 <= ranks <= the cores (os.cpu_count()); force: past the cores (ranks
+    beyond them share cores and crawl)."""
+    cores = os.cpu_count() or 1
+    if ranks < 1:
+        raise CaseError(f"--ranks {ranks}: must be >= 1 (MPI ranks of the LAMMPS run)")
+    if ranks > cores and not force:
+        raise CaseError(f"--ranks {ranks}: above the {cores} cores here (ranks beyond them share cores and crawl); "
+                        "pass --force-ranks if you mean it")
+
+
+def _die_with_parent():
+    """In the child, before exec: SIGTERM when its parent dies (Linux' PR_SET_PDEATHSIG), so a
+    killed hlpm verify takes its mpiexec with it."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the process group (below) still ends it with verify
+        pass
+
+
+def _end(child):
+    """SIGTERM to the child's process group (mpiexec and its ranks), SIGKILL after 10 s."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, None)):
+        try:
+            os.killpg(child.pid, sig)
+        except ProcessLookupError:  # the group is gone
+            return
+        try:
+            child.wait(wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def run_child(cmd, capture):
+    """``cmd`` in its own process group, ended with its parent: on any exception (Ctrl-C, SIGTERM
+    under :func:`terminable`, a failure) its whole group is killed; it dies with a killed parent
+    too.  Returns (returncode, stderr or None)."""
+    pipe = subprocess.PIPE if capture else None
+    child = subprocess.Popen(cmd, stdout=pipe, stderr=pipe, text=True, start_new_session=True,
+                             preexec_fn=_die_with_parent)
+    try:
+        _, err = child.communicate()
+    except BaseException:
+        _end(child)
+        raise
+    if child.returncode != 0:
+        _end(child)  # any rank mpiexec left behind
+    return child.returncode, err
+
+
+@contextmanager
+def terminable():
+    """SIGTERM raises KeyboardInterrupt in the block, as Ctrl-C does, so hlpm verify's children are
+    ended and its temporary folder removed on either (main thread only; restored after)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(f"stopped by {signal.Signals(signum).name}")
+
+    before = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, before)
+
+
 def _lammps_ranks(base, ranks, progress, overwrite):
     """`mpiexec -n ranks hlpm run` of the case (the resolved case.toml of the reference run) into
-    base/lammps: the verify process itself is serial."""
+    base/lammps: the verify process itself is serial; mpiexec runs in its own process group, ended
+    with verify (:func:`run_child`)."""
     mpiexec = Path(sys.executable).parent / "mpiexec"
     exe = shutil.which("hlpm", path=str(Path(sys.executable).parent)) or "hlpm"
     cmd = [str(mpiexec), "-n", str(ranks), exe, "run", str(Path(base) / "reference" / "case.toml"),
            "--engine", "lammps", "--out", str(Path(base) / "lammps")] + ([] if progress else ["--quiet"])
     cmd += ["--overwrite"] if overwrite else []
-    done = subprocess.run(cmd, capture_output=not progress, text=True)
-    if done.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{(done.stderr or '')[-2000:]}")
+    code, err = run_child(cmd, capture=not progress)
+    if code != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{(err or '')[-2000:]}")
 
 
-def compare(case, base, progress=False, ranks=1, overwrite=False):
-    """Run the reference engine, LAMMPS (on ``ranks`` MPI ranks) and LAMMPS' round-off twin on the
-    case into base/reference, base/lammps and base/lammps_twin (dumps at 17 digits, whatever
-    outputs.dump_digits says); returns :func:`compare_rundirs`."""
+def compare(case, base, progress=False, ranks=1, overwrite=False, force_ranks=False):
+    """Run the reference engine, LAMMPS (on ``ranks`` MPI ranks, at most the cores unless
+    force_ranks) and LAMMPS' round-off twin on the case into base/reference, base/lammps and
+    base/lammps_twin (dumps at 17 digits, whatever outputs.dump_digits says); returns
+    :func:`compare_rundirs`.  SIGTERM stops it as Ctrl-C does (:func:`terminable`)."""
+    check_ranks(ranks, force_ranks)
+    with terminable():
+        return _compare(case, Path(base), progress, ranks, overwrite)
+
+
+def _compare(case, base, progress, ranks, overwrite):
     from .case import Case
     from .runner import run_case
 
@@ -185,7 +269,6 @@ def compare(case, base, progress=False, ranks=1, overwrite=False):
         d = case.to_dict()
         d["outputs"]["dump_digits"] = 17
         case = Case.from_dict(d)
-    base = Path(base)
     base.mkdir(parents=True, exist_ok=True)
     run_case(case, engine="reference", outdir=base / "reference", progress=progress, overwrite=overwrite)
     if ranks > 1:

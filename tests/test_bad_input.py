@@ -1,6 +1,7 @@
 """Bad input: one clear line naming the field and the allowed range, exit code 2, no complete-looking run."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -367,16 +368,25 @@ TABLE = [
     ("300-character name", ["run", WAVE2D, "--set", "name='" + "x" * 300 + "'"], r"case\.name = 'x{40}'\.\.\. \(300 characters\): must be a plain"),
     ("NUL in the name", ["run", WAVE2D, "--set", 'name="a\\u0000b"'], r"case\.name = 'a\\x00b': must be a plain folder name"),
     ("name ../../x", ["run", WAVE2D, "--set", "name='../../x'"], r"case\.name = '\.\./\.\./x': must be a plain folder name"),
+    # issue 22: resource guards for the sizes the user controls
+    ("calibrate --rows 100000", ["calibrate", WAVE2D, "--rows", "100000"], r"--rows 100000: at most 401 rows"),
+    ("verify --ranks 0", ["verify", WAVE2D, "--ranks", "0"], r"--ranks 0: must be >= 1"),
+    ("verify --ranks -1", ["verify", WAVE2D, "--ranks", "-1"], r"--ranks -1: must be >= 1"),
+    ("verify above the cores", ["verify", WAVE2D, "--ranks", str((os.cpu_count() or 1) + 1), "--keep"],
+     rf"--ranks {(os.cpu_count() or 1) + 1}: above the {os.cpu_count() or 1} cores here .* pass --force-ranks"),
 ]
 
 
 @pytest.mark.parametrize("name,argv,culprit", TABLE, ids=[row[0] for row in TABLE])
-def test_bad_input_table(name, argv, culprit, tmp_path, capsys):
+def test_bad_input_table(name, argv, culprit, tmp_path, capsys, monkeypatch):
     import re
+    import tempfile
     import time
 
     from hlpm_lammps import cli
 
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))  # verify's temporary folders land here
+    (tmp_path / "tmp").mkdir()
     _setup_files(tmp_path)
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     out = tmp_path / "run"
@@ -389,6 +399,7 @@ def test_bad_input_table(name, argv, culprit, tmp_path, capsys):
     assert code == 2
     assert len(err) == 1 and err[0].startswith("hlpm: error: ") and re.search(culprit, err[0]), err
     assert not list(tmp_path.rglob("summary.json")) and not out.exists()
+    assert not list((tmp_path / "tmp").iterdir())  # no temporary folder left either
 
 
 def test_table_has_25_kinds():

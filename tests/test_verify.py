@@ -9,6 +9,7 @@ import tempfile
 import pytest
 
 from hlpm_lammps import cli, verify
+from hlpm_lammps.case import CaseError
 from hlpm_lammps.runner import run_case
 from hlpm_lammps.verify import CHAOS_FACTOR, DISPLACEMENT_LIMIT, RUNS, TWIN_DISPLACEMENT, compare, compare_rundirs
 
@@ -124,3 +125,69 @@ def test_cli_verify_two_ranks_keeps_out(tmp_path):
     for e in RUNS:
         assert (tmp_path / "v" / e / "summary.json").is_file()
     assert json.loads((tmp_path / "v" / "lammps" / "engine.json").read_text())["mpi_ranks"] == 2
+
+
+# ---- issue 22: verify's child processes end with it (run_child: own process group, parent-death signal)
+
+GRANDCHILD = ("import subprocess, sys, time; p = subprocess.Popen(['sleep', '300']); print(p.pid, flush=True); "
+              "time.sleep(300)")
+CHILD = "import os, time; print(os.getpid(), flush=True); time.sleep(300)"
+
+
+def _gone(pid, within=10.0):
+    """Whether process pid ended (gone, or a zombie nobody reaped yet) within the seconds given."""
+    import time
+    from pathlib import Path
+
+    stat = Path(f"/proc/{pid}/stat")
+    end = time.monotonic() + within
+    while time.monotonic() < end:
+        try:
+            if stat.read_text().rsplit(")", 1)[1].split()[0] == "Z":
+                return True
+        except (FileNotFoundError, ProcessLookupError):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _verify_parent(child_code):
+    """A Python process running child_code through verify.run_child under verify.terminable(), as
+    compare() runs mpiexec; returns (it, the pid its child printed)."""
+    import sys
+
+    code = ("import sys\nfrom hlpm_lammps import verify\nwith verify.terminable():\n"
+            f"    verify.run_child([sys.executable, '-c', {child_code!r}], capture=False)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, env=hlpm_env())
+    return p, int(p.stdout.readline())
+
+
+def test_sigterm_ends_verify_children_and_theirs():
+    """SIGTERM to verify: the child's whole process group (mpiexec and its ranks; here a child and
+    its grandchild) is killed before verify exits."""
+    import signal
+
+    p, grandchild = _verify_parent(GRANDCHILD)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(30) != 0
+    assert _gone(grandchild)
+
+
+def test_killed_verify_takes_its_child():
+    """SIGKILL to verify (no cleanup runs): the child gets SIGTERM from the parent-death guard."""
+    p, child = _verify_parent(CHILD)
+    p.kill()
+    p.wait(30)
+    assert _gone(child)
+
+
+def test_ranks_bounded_by_the_cores():
+    import os
+
+    verify.check_ranks(1)
+    verify.check_ranks(os.cpu_count() + 1, force=True)
+    for bad, message in ((0, r"^--ranks 0: must be >= 1"), (os.cpu_count() + 1, r"above the \d+ cores here")):
+        with pytest.raises(CaseError, match=message):
+            verify.check_ranks(bad)
+    with pytest.raises(CaseError, match="--force-ranks"):
+        compare(case("wave_1d_dynamic"), "/nonexistent/never-made", ranks=os.cpu_count() + 1)
