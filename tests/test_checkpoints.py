@@ -1,6 +1,6 @@
 """A checkpoint pins its run (case.toml, model, engine, build): hlpm resume refuses anything else
 with one line and exit 2; a complete run is not run again; a finished run leaves no checkpoint
-files unless asked; checkpoints fall on the steps asked for."""
+files unless asked; checkpoints fall on the steps asked for and change nothing in the run."""
 
 import json
 import subprocess
@@ -81,3 +81,21 @@ def test_a_finished_run_leaves_no_checkpoint_files(tmp_path):
     done = _hlpm("run", case_path("poisson_fracture_021"), *SETS, "--out", out, "--quiet", "--checkpoint-every", 250)
     assert done.returncode == 0, done.stderr[-2000:]
     assert not list(out.glob("checkpoint*")) and not (out / "in.resume.lmp").exists()
+
+
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
+def test_checkpoints_change_nothing(ranks, tmp_path):
+    """hlpm run with --checkpoint-every 70 (the driver's wall-clock chunks, cut at every multiple)
+    gives the same broken bonds, frames (box lines included) and series as without."""
+    runs = {}
+    for name, extra in (("plain", ()), ("checkpointed", ("--checkpoint-every", "70"))):
+        out = tmp_path / name
+        cmd = [str(BIN / "hlpm"), "run", str(case_path("poisson_fracture_021")), *SETS, "--out", str(out), "--quiet", *extra]
+        if ranks > 1:
+            cmd = [str(BIN / "mpiexec"), "-n", str(ranks)] + cmd
+        done = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env(), timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[name] = {f: (out / f).read_bytes() for f in ("broken_bonds.dat", "dump.lammpstrj", "series.dat")}
+    assert runs["plain"]["broken_bonds.dat"].count(b"\n") > 20
+    for f in runs["plain"]:
+        assert runs["plain"][f] == runs["checkpointed"][f], f

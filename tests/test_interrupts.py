@@ -4,7 +4,9 @@ exit and its partial outputs analysed as incomplete."""
 import json
 import signal
 import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -82,3 +84,49 @@ def test_resume_ends_as_an_uninterrupted_run(engine, monkeypatch, tmp_path):
     assert np.abs(x[0] - x[1]).max() <= (0.0 if engine == "reference" else 1e-10 * scale)
     assert np.array_equal(frames[0][-1][2]["v_fd"], frames[1][-1][2]["v_fd"])  # the initial bond counts restored
     assert again["energy"]["relative_drift"] == pytest.approx(full["energy"]["relative_drift"], abs=1e-9)
+
+
+def test_checkpoints_leave_a_lammps_run_as_it_is(tmp_path):
+    """A LAMMPS run that writes a checkpoint at every chunk end gives the outputs of the same run
+    without checkpoints, bit for bit: the breaks, the series and the dump, its box lines included
+    (write_restart's own set-up would shrink-wrap the box anew, restart neighbor->ncalls, which
+    drops fix hlpm/break's pending contact pairs, and renumber atoms and ghosts under the next
+    chunk's pre no)."""
+    _plain_and_checkpointed(tmp_path)
+    _same_outputs(tmp_path)
+
+
+def _plain_and_checkpointed(folder):
+    """The small plate, 800 steps in 13 chunks, into folder/plain and (a checkpoint at every chunk
+    end) folder/checkpointed."""
+    from conftest import small_fracture
+    from hlpm_lammps.runner import run_case
+
+    c = small_fracture("protocol.n_steps=800", "outputs.dump_every=50")
+    for d, every in (("plain", 0), ("checkpointed", 1)):
+        run_case(c, "lammps", Path(folder) / d, progress=False, chunks=13, checkpoint_every=every, keep_checkpoints=True)
+
+
+def _same_outputs(folder):
+    assert (folder / "checkpointed" / "checkpoint.restart").exists()
+    for f in ("broken_bonds.dat", "series.dat", "dump.lammpstrj"):
+        assert (folder / "plain" / f).read_bytes() == (folder / "checkpointed" / f).read_bytes(), f
+
+
+TWO_RANKS = """import sys
+sys.path.insert(0, sys.argv[1])
+import test_interrupts
+test_interrupts._plain_and_checkpointed(sys.argv[2])
+"""
+
+
+@pytest.mark.mpi
+def test_checkpoints_leave_a_two_rank_lammps_run_as_it_is(tmp_path):
+    """As above under mpiexec -n 2, where write_restart's comm->exchange() and borders() would move
+    atoms between the ranks and renumber the ghosts under the neighbour lists the next chunk keeps."""
+    script = tmp_path / "drive.py"
+    script.write_text(TWO_RANKS)
+    cmd = [str(BIN / "mpiexec"), "-n", "2", sys.executable, str(script), str(Path(__file__).parent), str(tmp_path)]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=hlpm_env(), timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    _same_outputs(tmp_path)

@@ -230,6 +230,46 @@ def test_a_bond_style_record_of_another_version_is_an_error(tmp_path):
     assert done.returncode != 0 and "written by another version of bond_style hlpm/harmonic" in done.stdout, done.stdout[-1500:]
 
 
+MOVED = """units si
+atom_style bond
+boundary {} s s
+region box block 0 3 0 1 0 1
+create_box 1 box bond/types 1 extra/bond/per/atom 2 extra/special/per/atom 4
+create_atoms 1 single 0 0 0
+create_atoms 1 single 1 0 0
+create_atoms 1 single 2.9 0 0
+mass 1 1.0
+velocity all set 1.0 0.5 0.0
+pair_style zero 1.0
+pair_coeff * *
+neighbor 0.5 nsq
+neigh_modify every 1000 delay 0 check no
+fix i all nve
+timestep 0.1
+run 5
+print "BOX $(xlo:%.17g) $(xhi:%.17g) $(ylo:%.17g) $(yhi:%.17g)"
+hlpm/write_restart ours.restart
+print "BOX $(xlo:%.17g) $(xhi:%.17g) $(ylo:%.17g) $(yhi:%.17g)"
+write_restart theirs.restart
+clear
+read_restart ours.restart
+"""
+
+
+def test_hlpm_write_restart_writes_write_restarts_file_and_leaves_the_box_as_it_is(tmp_path):
+    """hlpm/write_restart (the driver's checkpoint): with atoms moved past the box of the last
+    rebuild, the very file LAMMPS' write_restart writes (its box around them, so that read_restart
+    gets every atom), the live box unchanged (write_restart shrink-wraps it anew); an atom outside
+    a periodic box (noinit applies no pbc) is one clear error."""
+    done = _lmp(tmp_path, MOVED.format("s"))
+    assert done.returncode == 0, done.stdout[-1500:]
+    boxes = [ln for ln in done.stdout.splitlines() if ln.startswith("BOX")]
+    assert len(boxes) == 2 and boxes[0] == boxes[1] and "  3 atoms" in done.stdout
+    assert (tmp_path / "ours.restart").read_bytes() == (tmp_path / "theirs.restart").read_bytes()
+    done = _lmp(tmp_path, MOVED.format("p"))
+    assert done.returncode != 0 and "an atom outside the box in a periodic dimension" in done.stdout, done.stdout[-1500:]
+
+
 def test_no_compiler_is_one_clear_error(tmp_path, monkeypatch):
     """pip install on a machine without a C++ compiler stops with this line (setup.py prints it)."""
     from hlpm_lammps.native import build

@@ -87,8 +87,11 @@ def _targets(model, n_total, chunks, start=0, every=0):
 
 def _checkpoint(lmp, model, outdir, step, wall, rank):
     """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it,
-    pinned to the run's case, model and build (checkpoints.pin)."""
-    lmp.command(f"write_restart {lammps_path(outdir / (CHECKPOINT + '.new'))}")
+    pinned to the run's case, model and build (checkpoints.pin).  hlpm/write_restart (the
+    plugin's) leaves the live system as it is, so that the run goes on as one that writes none
+    (write_restart's own set-up renumbers atoms and ghosts, shrink-wraps the box anew and restarts
+    neighbor->ncalls, under the next chunk's pre no)."""
+    lmp.command(f"hlpm/write_restart {lammps_path(outdir / (CHECKPOINT + '.new'))}")
     if rank == 0:
         os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
         checkpoints.write(outdir, "lammps", step, wall, pin=checkpoints.pin(outdir, model, "lammps"))

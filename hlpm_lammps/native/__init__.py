@@ -24,7 +24,7 @@ HERE = Path(__file__).resolve().parent
 LIBRARY = "hlpmplugin.so"
 RECORD = "hlpmplugin.json"
 STYLES = {"fix": ["hlpm/break", "hlpm/nve", "hlpm/sum", "hlpm/conduct"],
-          "bond": ["hlpm/harmonic", "hlpm/thermal"], "angle": ["hlpm/cosine"]}
+          "bond": ["hlpm/harmonic", "hlpm/thermal"], "angle": ["hlpm/cosine"], "command": ["hlpm/write_restart"]}
 REBUILD = "pip install -e . (or python -m hlpm_lammps.native)"
 
 

@@ -1,5 +1,5 @@
-// The registration of hlpm_lammps' LAMMPS plugin (hlpmplugin.so): its seven styles, as LAMMPS'
-// examples/plugins register theirs.  Built by CMakeLists.txt beside this file at pip install.
+// The registration of hlpm_lammps' LAMMPS plugin (hlpmplugin.so): its seven styles and a
+// command, as LAMMPS' examples/plugins register theirs.  Built by CMakeLists.txt beside this file at pip install.
 
 #include "angle_hlpm_cosine.h"
 #include "bond_hlpm_harmonic.h"
@@ -8,6 +8,7 @@
 #include "fix_hlpm_conduct.h"
 #include "fix_hlpm_nve.h"
 #include "fix_hlpm_sum.h"
+#include "hlpm_write_restart.h"
 
 using namespace LAMMPS_NS;
 
@@ -41,6 +42,11 @@ template <class T> Bond *bond_creator(LAMMPS *lmp)
 }
 
 template <class T> Angle *angle_creator(LAMMPS *lmp)
+{
+  return new T(lmp);
+}
+
+template <class T> Command *command_creator(LAMMPS *lmp)
 {
   return new T(lmp);
 }
@@ -87,5 +93,11 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   p.name = "hlpm/cosine";
   p.info = "angular spring K (cos theta - cos theta0)^2 (hlpm_lammps)";
   p.creator.v1 = (lammpsplugin_factory1 *) &angle_creator<AngleHlpmCosine>;
+  (*reg)(&p, lmp);
+
+  p.style = "command";
+  p.name = "hlpm/write_restart";
+  p.info = "write_restart noinit with the box write_restart stores, the live system untouched (hlpm_lammps)";
+  p.creator.v1 = (lammpsplugin_factory1 *) &command_creator<HlpmWriteRestart>;
   (*reg)(&p, lmp);
 }
