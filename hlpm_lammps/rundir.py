@@ -13,17 +13,43 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import CaseError
+from .errors import CaseError, writing
 from .lock import NAME as LOCK
 from .io.columns import probe_columns, series_columns, series_length_powers
 from .io.dump import SI_MARKER
 
 
 def atomic_write_text(path, text):
+    """text into path through a temporary file renamed over it; CaseError naming path when the disk
+    is full or the folder read-only (the temporary file removed)."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    with writing(path):
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            raise
+
+
+def read_json(path):
+    """A run folder's JSON file (model.json, engine.json, summary.json); CaseError naming the file
+    and line of one cut short or malformed."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        line = getattr(err, "lineno", 1)
+        raise CaseError(f"{path}: line {line}: not JSON ({getattr(err, 'msg', err)}); the file is damaged "
+                        "(truncated or edited)") from None
+
+
+def read_toml(path):
+    """A run folder's case.toml as a dict; CaseError naming the file (and its line) when malformed."""
+    try:
+        return tomllib.loads(Path(path).read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise CaseError(f"{path}: not TOML ({err}); the file is damaged (truncated or edited)") from None
 
 
 def atomic_write_json(path, obj):

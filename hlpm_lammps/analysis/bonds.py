@@ -3,6 +3,9 @@ where LAMMPS' bond_style quartic broke them)."""
 
 import numpy as np
 
+from ..errors import CaseError
+from ..io.dump import read_rows
+
 
 def broken_bond_log(rundir):
     """(k, 3) int array: step, id1, id2 with id1 < id2.
@@ -14,8 +17,7 @@ def broken_bond_log(rundir):
     """
     ref = rundir / "broken_bonds.dat"
     if ref.exists():
-        rows = [ln.split() for ln in ref.read_text().splitlines() if ln and not ln.startswith("#")]
-        arr = np.array(rows, np.int64).reshape(-1, 3)
+        arr = read_rows(ref, 3, np.int64)  # CaseError naming a line cut short
         arr[:, 1:] = np.sort(arr[:, 1:], axis=1)
         return arr
     path = rundir / "bonds.dump"
@@ -26,11 +28,17 @@ def broken_bond_log(rundir):
     log, prev = [], None
     with open(path) as fh:
         lines = fh.read().split("ITEM: TIMESTEP\n")[1:]
+    line = 1
     for block in lines:
         parts = block.split("\n")
-        step = int(parts[0])
-        n = int(parts[2])
-        rows = np.array([ln.split() for ln in parts[8 : 8 + n]], np.int64).reshape(-1, 2)
+        try:
+            step = int(parts[0])
+            n = int(parts[2])
+            rows = np.array([ln.split() for ln in parts[8 : 8 + n]], np.int64).reshape(n, 2)
+        except (ValueError, IndexError):
+            raise CaseError(f"{path}: the frame from line {line} is cut short or malformed; the file is damaged "
+                            "(truncated or edited): run again") from None
+        line += 1 + block.count("\n")  # (the ITEM: TIMESTEP line, then the block's)
         rows = np.sort(rows, axis=1)
         cur = set(map(tuple, rows.tolist()))
         if prev is not None:

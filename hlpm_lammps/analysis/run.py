@@ -6,15 +6,14 @@ record :mod:`.bonds`', the pictures the case asks for :mod:`.pictures`' (docs/ou
 describes every file).
 """
 
-import json
 import math
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import writing
 from ..io.dump import read_series
-from ..rundir import atomic_write_json, require_rundir
+from ..rundir import atomic_write_json, read_json, read_toml, require_rundir
 from . import waves
 from .bonds import broken_bond_log
 from .energy import energy_balance
@@ -24,11 +23,10 @@ from .results_h5 import write_results
 
 
 def _read_inputs(rundir):
-    """(model.json, case.toml, engine.json or {}) of a run directory."""
-    info = json.loads((rundir / "model.json").read_text())
-    with open(rundir / "case.toml", "rb") as fh:
-        case = tomllib.load(fh)
-    meta = json.loads((rundir / "engine.json").read_text()) if (rundir / "engine.json").exists() else {}
+    """(model.json, case.toml, engine.json or {}) of a run directory (CaseError naming a damaged one)."""
+    info = read_json(rundir / "model.json")
+    case = read_toml(rundir / "case.toml")
+    meta = read_json(rundir / "engine.json") if (rundir / "engine.json").exists() else {}
     return info, case, meta
 
 
@@ -79,9 +77,19 @@ def _wall_s(rundir, meta):
     return wall_from_log(rundir / "log.lammps")
 
 
+STALE = ("summary.json", "results.h5")  # an earlier analysis's, removed before anything is read
+
+
 def analyse(rundir, engine=None, wall_s=None):
-    """Write results.h5 and summary.json for a finished run; returns the summary dict."""
+    """Write results.h5 and summary.json for a finished run; returns the summary dict.
+
+    An earlier analysis's summary.json and results.h5 go first (a folder whose files then fail to
+    read keeps no summary of other outputs: CaseError naming the file and line); summary.json comes
+    last, once every file has been read and everything else written."""
     rundir = require_rundir(rundir)
+    for name in STALE:
+        with writing(rundir / name):
+            (rundir / name).unlink(missing_ok=True)
     info, case, meta = _read_inputs(rundir)
     engine = engine or meta.get("engine", "lammps")
     if engine == "lammps" and info.get("deck_length_per_m", 1.0) != 1.0:

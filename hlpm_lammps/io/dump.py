@@ -11,21 +11,97 @@ as written (hlpm_lammps.export opens runs in those libraries).
 import io
 import mmap
 import os
+import warnings
+from pathlib import Path
 
 import numpy as np
 
+from ..errors import CaseError
+
+
+def _bad_row(text, ncols, dtype=float):
+    """(0-based line of ``text`` (bytes: rows of numbers, '#' and blank lines skipped), what is
+    wrong) for its first row that is no row of ncols numbers, or one cut short at the end (no end
+    of line), or None.  For the error message of a damaged file: the field counts from the bytes
+    at once, then a bisection with loadtxt for a value that is no number."""
+    buf = np.frombuffer(text, np.uint8)
+    if not len(buf):
+        return None
+    nl = buf == 10
+    line = np.cumsum(nl) - nl  # each byte's line
+    blank = nl | (buf == 32) | (buf == 9) | (buf == 13)
+    token = np.flatnonzero(~blank & np.concatenate([[True], blank[:-1]]))  # each field's first byte
+    counts = np.bincount(line[token], minlength=int(line[-1]) + 1)
+    lines, first = np.unique(line[token], return_index=True)
+    comment = np.zeros(len(counts), bool)
+    comment[lines] = buf[token[first]] == ord("#")
+    wrong = np.flatnonzero((counts != ncols) & (counts > 0) & ~comment)
+    cut = len(counts) - 1 if not nl[-1] else None
+    if len(wrong) and (cut is None or wrong[0] < cut):
+        k = int(wrong[0])
+        return k, f"{counts[k]} values where a row has {ncols}"
+    if cut is not None:
+        return cut, "the row is cut short (no end of line): the file was truncated"
+    ends = np.flatnonzero(nl) + 1  # a line's end, past its newline
+    lo, hi = 0, len(ends)  # the first line whose rows up to it do not parse is in (lo, hi]
+    if _parses(text, dtype):
+        return None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if _parses(text[: ends[mid - 1]], dtype) else (lo, mid)
+    return hi - 1, "a value that is no number"
+
+
+def _parses(text, dtype):
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # (no rows at all)
+            np.loadtxt(io.BytesIO(text), comments="#", ndmin=2, dtype=dtype)
+    except ValueError:
+        return False
+    return True
+
+
+def _damaged(path, text, ncols, dtype=float, first_line=1):
+    """CaseError naming path and the line of text's first bad row (text starting at first_line)."""
+    bad = _bad_row(text, ncols, dtype)
+    line, what = (bad[0] + first_line, bad[1]) if bad else (first_line, "a row that is no row of numbers")
+    return CaseError(f"{path}: line {line}: {what}; the file is damaged (truncated or edited): run again, or "
+                     "hlpm resume from a checkpoint")
+
+
+def read_rows(path, ncols, dtype=float, text=None):
+    """(k, ncols) array of a whitespace table of numbers ('#' lines skipped): series.dat's rows,
+    broken_bonds.dat's; CaseError naming the file and the line of a row that is cut short or
+    holds other than ncols numbers."""
+    text = Path(path).read_bytes() if text is None else text
+    if not _parses(text, dtype) or (text and not text.endswith(b"\n")):
+        raise _damaged(path, text, ncols, dtype)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # a table without rows (a run that broke nothing)
+        rows = np.loadtxt(io.BytesIO(text), comments="#", ndmin=2, dtype=dtype)
+    if rows.size == 0:
+        return rows.reshape(0, ncols)
+    if rows.shape[1] != ncols:
+        raise _damaged(path, text, ncols, dtype)
+    return rows
+
 
 def read_series(path):
-    """Columns of series.dat as a dict of 1D arrays (keys as in its header)."""
+    """Columns of series.dat as a dict of 1D arrays (keys as in its header); CaseError for a file
+    without its header or rows, or with a row cut short or malformed (naming the line)."""
+    text = Path(path).read_bytes()
     names = None
-    with open(path) as fh:  # a file object: loadtxt opens a path through numpy's _datasource (gzip, bz2, lzma imports)
-        for line in fh:
-            if line.startswith("#"):
-                names = line[1:].split()
-            else:
-                break
-        fh.seek(0)
-        data = np.loadtxt(fh, comments="#", ndmin=2)
+    for line in io.BytesIO(text):  # the '#' header lines, the last one naming the columns
+        if not line.startswith(b"#"):
+            break
+        names = line[1:].decode(errors="replace").split()
+    if not names:
+        raise CaseError(f"{path}: line 1: no header naming the columns ('# TimeStep ...'): not a series.dat, "
+                        "or one cut short")
+    data = read_rows(path, len(names), text=text)
+    if not len(data):
+        raise CaseError(f"{path}: holds no rows: the run stopped before it wrote step 0's")
     return {name: data[:, i] for i, name in enumerate(names)}
 
 
@@ -45,9 +121,10 @@ class Frame:
     is the file's last, its columns parsed when asked for (only those asked for: parsing the text
     is what reading a dump costs; a call that asks for columns not yet parsed reads the rows again)."""
 
-    def __init__(self, step, box, names, n, text, last):
+    def __init__(self, step, box, names, n, text, last, path=None, offset=0):
         self.step, self.box, self.names, self.n, self.last = step, box, names, n, last
         self._text, self._parsed = text, {}
+        self._path, self._offset = path, offset  # the file and the byte its rows start at (error messages)
 
     def columns(self, names=None):
         """{name: float64 array} of the named columns (default all of them), as written."""
@@ -61,27 +138,84 @@ class Frame:
         if self.n == 0:
             return [np.zeros(0) for _ in usecols]
         # loadtxt's C reader converts only usecols (the same correctly rounded doubles as float())
-        arr = np.loadtxt(io.BytesIO(self._text), usecols=usecols, max_rows=self.n, comments=None, ndmin=2)
-        if len(arr) != self.n:
-            raise ValueError(f"dump frame at step {self.step}: {len(arr)} of its {self.n} rows")
+        try:
+            arr = np.loadtxt(io.BytesIO(self._text), usecols=usecols, max_rows=self.n, comments=None, ndmin=2)
+        except ValueError:
+            arr = None
+        if arr is None or len(arr) != self.n:
+            raise self._damaged(arr)
         return list(arr.T)
+
+    def _damaged(self, arr):
+        """CaseError naming the file and the line of a frame whose rows are cut short or malformed."""
+        where = self._path or "dump"
+        first = _line_of(self._path, self._offset) if self._path else 1
+        bad = _bad_row(self._text, len(self.names))
+        if bad is not None:
+            line, what = first + bad[0], bad[1]
+        else:  # every row whole, but too few of them
+            got = len(arr) if arr is not None else self._text.count(b"\n")
+            line, what = first + got, f"the file ends after {got} of the frame's {self.n} rows"
+        return CaseError(f"{where}: line {line}: the frame of step {self.step}: {what}; the file is damaged "
+                         "(truncated or edited): run again, or hlpm resume from a checkpoint")
 
 
 HEADER = b"ITEM: TIMESTEP"
 
 
-def _frame_at(mm, at):
-    """(the :class:`Frame` whose header starts at byte ``at`` of the mapped file, the next one's offset or -1)."""
-    head = []
+def _line_of(path, offset):
+    """The 1-based line of file path that byte ``offset`` is on (error messages)."""
+    line, left = 1, offset
+    with open(path, "rb") as fh:
+        while left > 0:
+            chunk = fh.read(min(left, 1 << 24))
+            if not chunk:
+                break
+            line, left = line + chunk.count(b"\n"), left - len(chunk)
+    return line
+
+
+# a frame's header lines (dump custom's ATOMS, dump local's ENTRIES); None: a value
+HEAD = ("ITEM: TIMESTEP", None, "ITEM: NUMBER OF ", None, "ITEM: BOX BOUNDS", None, None, None, "ITEM: ")
+
+
+def _frame_at(mm, at, path=None):
+    """(the :class:`Frame` whose header starts at byte ``at`` of the mapped file, the next one's
+    offset or -1); CaseError naming the file and line of a header cut short or malformed."""
+    head, start = [], at
     for _ in range(9):  # ITEM: TIMESTEP, step, ITEM: NUMBER OF ATOMS, n, ITEM: BOX BOUNDS, 3 box rows, ITEM: ATOMS
         end = mm.find(b"\n", at)
         end = len(mm) if end < 0 else end
-        head.append(mm[at:end].decode())
+        head.append(mm[at:end].decode(errors="replace"))
         at = end + 1
-    step, n = int(head[1]), int(head[3])
-    box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
+
+    def bad(i):  # header line i
+        line = mm[:start].count(b"\n") + 1 + i
+        return CaseError(f"{path or 'dump'}: line {line}: a frame's header is cut short or malformed; the file is "
+                         "damaged (truncated or edited): run again, or hlpm resume from a checkpoint")
+
+    for i, item in enumerate(HEAD):
+        if item is not None and not head[i].startswith(item):
+            raise bad(i)
+    if len(head[8].split()) < 3:
+        raise bad(8)
+    try:
+        step = int(head[1])
+    except ValueError:
+        raise bad(1) from None
+    try:
+        n = int(head[3])
+    except ValueError:
+        raise bad(3) from None
+    for i in range(5, 8):
+        if len(head[i].split()) < 2:
+            raise bad(i)
+    try:
+        box = np.array([[float(v) for v in line.split()[:2]] for line in head[5:8]])
+    except ValueError:
+        raise bad(5) from None
     nxt = mm.find(HEADER, at)
-    return Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)], nxt < 0), nxt
+    return Frame(step, box, head[8].split()[2:], n, mm[at:nxt if nxt >= 0 else len(mm)], nxt < 0, path, at), nxt
 
 
 def frames(path):
@@ -91,7 +225,7 @@ def frames(path):
     with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
         at = mm.find(HEADER)
         while at >= 0:
-            frame, at = _frame_at(mm, at)
+            frame, at = _frame_at(mm, at, path)
             yield frame
 
 
@@ -105,7 +239,10 @@ def frame_offsets(path):
             while at >= 0:
                 start = mm.find(b"\n", at) + 1
                 offsets.append(at)
-                steps.append(int(mm[start:mm.find(b"\n", start)]))
+                try:
+                    steps.append(int(mm[start:mm.find(b"\n", start)]))
+                except ValueError:
+                    _frame_at(mm, at, path)  # its CaseError, naming the line
                 at = mm.find(HEADER, start)
     return np.array(offsets, np.int64), np.array(steps, np.int64)
 
@@ -113,7 +250,7 @@ def frame_offsets(path):
 def frame_at(path, offset):
     """The :class:`Frame` whose header starts at byte ``offset`` (one of :func:`frame_offsets`)."""
     with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-        return _frame_at(mm, int(offset))[0]
+        return _frame_at(mm, int(offset), path)[0]
 
 
 def iter_dump(path):
