@@ -28,8 +28,13 @@ def save(fig, path, margins=None):
     else:
         fig.tight_layout()
         fig.set_layout_engine(None)
-    fig.savefig(path, pil_kwargs={"compress_level": 1})
-    plt.close(fig)
+    from ..errors import writing
+
+    try:
+        with writing(path):  # a full disk or a read-only folder: CaseError naming the picture
+            fig.savefig(path, pil_kwargs={"compress_level": 1})
+    finally:
+        plt.close(fig)
 
 
 def when(step, info):

@@ -8,11 +8,14 @@ last dump frame, the rigid ones (impactor, supports) included: final/body tells 
 for a support) and final/rigid flags them.
 """
 
+import os
+
 import numpy as np
 import h5py
 from h5py import h5a, h5d, h5s, h5t
 
 from .. import __version__
+from ..errors import writing
 
 IMPACTOR_BODY = -1
 SUPPORT_BODY = -2
@@ -134,9 +137,13 @@ def write_results(path, info, engine, series, balance, log, frame, tips=None):
 
     series: series.dat's columns; balance: the run's energy Balance; log: broken_bond_log's
     (k, 3) array; frame: the last dump frame (step, box, columns) or None; tips: the crack tips
-    (cracks.CrackTips) of a run with the fracture metrics."""
-    tmp = path.with_name(path.name + ".tmp")
-    with h5py.File(tmp, "w") as h5:
+    (cracks.CrackTips) of a run with the fracture metrics.
+
+    The file is made in memory (HDF5's core driver, no backing store) and its image written by
+    Python: HDF5 itself never writes to the disk, so a full disk or a read-only folder is one
+    OSError here, a CaseError naming the file (HDF5 writing a file that fails under it reports from
+    its objects' destructors and could crash the interpreter)."""
+    with h5py.File(path.name, "w", driver="core", backing_store=False) as h5:
         h5.attrs["units"] = "SI: m, kg, s, N, J, m/s"
         h5.attrs["hlpm_lammps_version"] = __version__
         h5.attrs["engine"] = engine
@@ -150,4 +157,14 @@ def write_results(path, info, engine, series, balance, log, frame, tips=None):
             _final(h5, frame, info)
         if tips is not None:
             _cracks(h5, tips)
-    tmp.replace(path)
+        h5.flush()
+        image = h5.id.get_file_image()
+    tmp = path.with_name(path.name + ".tmp")
+    with writing(path):
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(image)
+            os.replace(tmp, path)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            raise

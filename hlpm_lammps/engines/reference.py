@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import checkpoints, interrupts
+from ..errors import writing
 from .base import Result
 from ..forces import ForceField
 from ..thermal import Conduction
@@ -158,9 +159,10 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
 
     def save(step):
         tmp = outdir / (STATE_FILE + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump((st, series.rows, log.parts), fh, protocol=pickle.HIGHEST_PROTOCOL)
-        tmp.replace(outdir / STATE_FILE)
+        with writing(outdir / STATE_FILE):  # a full disk: CaseError naming the file
+            with open(tmp, "wb") as fh:
+                pickle.dump((st, series.rows, log.parts), fh, protocol=pickle.HIGHEST_PROTOCOL)
+            tmp.replace(outdir / STATE_FILE)
         checkpoints.write(outdir, "reference", step, wall0 + time.perf_counter() - t0,
                           pin=checkpoints.pin(outdir, model, "reference"))
 
@@ -207,7 +209,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
                 shown = now
         stop = interrupts.requested()
         if (stop or (checkpoint_every and step % checkpoint_every == 0)) and step < model.n_steps:
-            dump.fh.flush()
+            dump.flush()
             save(step)
         if stop and step < model.n_steps:
             close()

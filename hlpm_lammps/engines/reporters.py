@@ -3,6 +3,7 @@ io/columns.py), dump.lammpstrj frames and broken_bonds.dat, in the formats LAMMP
 
 import numpy as np
 
+from ..errors import writing
 from ..io.columns import RELEASED, series_columns, wall_axes
 from ..io.dump import write_dump_frame, write_series
 
@@ -58,7 +59,8 @@ class SeriesReporter:
         self.rows.append([state.step] + [vals[c] for c in self.columns])
 
     def write(self, path):
-        write_series(path, ["TimeStep"] + self.columns, self.rows)
+        with writing(path):  # a full disk or a read-only folder: CaseError naming the file
+            write_series(path, ["TimeStep"] + self.columns, self.rows)
 
 
 class DumpReporter:
@@ -71,7 +73,9 @@ class DumpReporter:
         self.types = np.ones(n_all)
         self.types[model.n_particles:] = 2 + np.arange(n_all - model.n_particles)
         self.bounds = "ss ss pp" if model.dimension == 2 else "ss ss ss"
-        self.fh = open(path, "a" if append else "w")
+        self.path = path
+        with writing(path):
+            self.fh = open(path, "a" if append else "w")
 
     def write_frame(self, step, x, v, pairs, T=None):
         nb = np.bincount(pairs.ravel(), minlength=self.n)
@@ -83,10 +87,16 @@ class DumpReporter:
                 "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "v_fd": fd}
         if T is not None:
             cols["d_T"] = T
-        write_dump_frame(self.fh, step, box, cols, self.bounds, self.model.dump_digits)
+        with writing(self.path):
+            write_dump_frame(self.fh, step, box, cols, self.bounds, self.model.dump_digits)
+
+    def flush(self):
+        with writing(self.path):
+            self.fh.flush()
 
     def close(self):
-        self.fh.close()
+        with writing(self.path):
+            self.fh.close()
 
 
 class BrokenBondLog:
@@ -101,7 +111,7 @@ class BrokenBondLog:
 
     def write(self, path):
         log = np.concatenate(self.parts) if self.parts else np.zeros((0, 3), np.int64)
-        with open(path, "w") as fh:
+        with writing(path), open(path, "w") as fh:
             fh.write("# step id1 id2 (bond broken at this step; ids 1-based)\n")
             for s, a, b in log.tolist():
                 fh.write(f"{s} {a} {b}\n")

@@ -6,6 +6,7 @@ OVITO read it.  Coordinates are written with 17 significant digits so they read 
 
 import numpy as np
 
+from ..errors import writing
 from ..units import DeckUnits
 
 SI = DeckUnits()
@@ -56,7 +57,7 @@ def write_data(model, path, units=SI):
     ids = np.arange(1, n + 1)
     atoms = np.column_stack([ids, model.body + 1, np.ones(n), allpos[:n]])
     bonds = np.column_stack([np.arange(1, m + 1), model.bond_type + 1, model.bonds + 1])
-    with open(path, "w") as fh:
+    with writing(path), open(path, "w") as fh:  # a full disk or a read-only folder: CaseError naming the file
         fh.write("\n".join(head))
         fh.write(_rows("%d %d %d %.17g %.17g %.17g\n", atoms))
         for t, r in enumerate(rigid):
