@@ -101,7 +101,8 @@ BAD_RANGES = [
      r"^loads\.0\.velocity = \[100000\.0, 0\.0, 0\.0\]: 1e\+05 m/s is above the bar speed sqrt\(E / rho\) = 1622 m/s"),
     (("nylon66_indentation", "impactor.velocity=[0, -1e4]"), r"^impactor\.velocity = .*: 1e\+04 m/s is above the bar speed"),
     (("nylon66_indentation", "impactor.position=[100, 100]"),
-     r"^impactor\.position = \[100\.0, 100\.0, 0\.0\]: 141 m from the bodies, farther than their largest extent 0\.127 m"),
+     r"^impactor\.position = \[100\.0, 100\.0, 0\.0\]: 141 m from the bodies, farther than their largest extent 0\.127 m "
+     r"and its diameter 0\.0127 m"),
     (("nylon66_indentation", "supports.0.center=[0.0127, -1.0]"), r"^supports\.0\.center = .*: 0\.995 m from the bodies"),
     (("nylon66_indentation", "impactor.gravity=[0, 0]", "impactor.velocity=[0, 0]"),
      r"^impactor: gravity and velocity are both zero: no impact axis"),

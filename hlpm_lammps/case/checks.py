@@ -197,10 +197,10 @@ def load_magnitudes(case):
 
 
 def rigid_reach(case):
-    """The impactor and the supports start within the bodies' largest extent L of their bounding
-    box: LAMMPS' box and its neighbour bins span the specimen and the rigid bodies (one 100 m away
-    needed too many bins), and a farther start only delays the contact (start nearer, at the speed
-    it has there)."""
+    """The impactor and the supports start within the bodies' largest extent L (or their own
+    diameter, when larger) of the bodies' bounding box: LAMMPS' box and its neighbour bins span the
+    specimen and the rigid bodies (one 100 m away needed too many bins), and a farther start only
+    delays the contact (start nearer, at the speed it has there)."""
     lo = np.min([b.origin for b in case.bodies], axis=0)
     hi = np.max([np.add(b.origin, b.size) for b in case.bodies], axis=0)
     reach = float(np.max(hi - lo))
@@ -209,9 +209,10 @@ def rigid_reach(case):
         (f"supports.{i}.center", s.center, s.radius, "") for i, s in enumerate(case.supports)]
     for key, centre, radius, advice in named:
         gap = float(np.linalg.norm(np.maximum(np.maximum(lo - centre, 0.0), np.asarray(centre) - hi))) - radius
-        if gap > reach:
+        if gap > max(reach, 2 * radius):
             fail(f"{key} = {list(centre)}: {gap:.3g} m from the bodies, farther than their largest extent "
-                 f"{reach:.3g} m (LAMMPS' box spans the bodies and the rigid ones{advice})")
+                 f"{reach:.3g} m and its diameter {2 * radius:.3g} m (LAMMPS' box spans the bodies and the rigid ones"
+                 f"{advice})")
 
 
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
