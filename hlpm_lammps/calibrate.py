@@ -3,7 +3,8 @@
 The case's material, lattice (kind, r0, thickness, plane) and interaction law are kept; the
 geometry is replaced by a calibration specimen (2D: a strip of ``rows`` rows and about as many
 columns; 3D: a bar), loads and outputs are dropped, and :func:`statics.tension_test` solves the
-small-strain problem (an impactor and supports are dropped too).  Free edges lack part of their bonds and angles, which softens the specimen
+small-strain problem (an impactor and supports are dropped too, and a thermal case's [thermal] and
+[[phases]]: the base material is calibrated).  Free edges lack part of their bonds and angles, which softens the specimen
 by O(1/rows); 61 rows keep that under 1 % for every law here.
 
 Plane strain: the 2D lattice measures E' = E / (1 - nu^2) and nu' = nu / (1 - nu); they are
@@ -33,8 +34,8 @@ def specimen_case(case, rows=61):
         size = [100 * r0]
     raw["geometry"] = {"bodies": [{"name": "specimen", "shape": "box", "size": size}]}
     raw["loads"] = []
-    raw.pop("impactor", None)
-    raw.pop("supports", None)
+    for key in ("impactor", "supports", "thermal", "phases"):  # the base material's lattice alone
+        raw.pop(key, None)
     raw["outputs"] = {"metrics": [], "probes": []}
     raw["interaction"]["breaking"] = False
     return Case.from_dict(raw)

@@ -192,6 +192,14 @@ def test_bad_names(overrides, message):
         model(*overrides)
 
 
+def test_calibrate_takes_the_base_material_alone():
+    """calibrate's strip drops [thermal] and [[phases]] (a grain off the strip missed every body)."""
+    from hlpm_lammps.calibrate import calibrate
+
+    res = calibrate(case("microwave_pyrite_calcite_9"))
+    assert res["E_target_Pa"] == case("microwave_pyrite_calcite_9").material.E and abs(res["E_rel_error"]) < 0.01
+
+
 def test_set_of_one_run_length_replaces_the_other():
     """duration and n_steps are one choice: --set of either drops the case's other."""
     c = case("wave_2d_dynamic", "protocol.n_steps=100")
