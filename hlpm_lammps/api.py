@@ -11,8 +11,6 @@ else; each attribute reads its file when first asked for and keeps what it read.
 ``hlpm run``, ``resume``, ``analyse``, ``report`` and ``export`` go through it.  SI units throughout.
 """
 
-import json
-import tomllib
 from collections.abc import Mapping, Sequence
 from functools import cached_property
 from pathlib import Path
@@ -193,18 +191,22 @@ class Run:
     @cached_property
     def case(self):
         from .case import Case
+        from .rundir import read_toml
 
-        with open(self.path / "case.toml", "rb") as fh:
-            return Case.from_dict(tomllib.load(fh))
+        return Case.from_dict(read_toml(self.path / "case.toml"))
 
     @cached_property
     def model_info(self):
-        return json.loads((self.path / "model.json").read_text())
+        from .rundir import read_json
+
+        return read_json(self.path / "model.json")  # CaseError naming a damaged one (its line)
 
     @cached_property
     def summary(self):
+        from .rundir import read_json
+
         path = self.path / "summary.json"
-        return json.loads(path.read_text()) if path.exists() else None
+        return read_json(path) if path.exists() else None
 
     @cached_property
     def series(self):

@@ -34,7 +34,7 @@ def writing(path):
     try:
         yield
     except OSError as err:
-        failed = write_error(getattr(err, "filename", None) or path, err)
+        failed = write_error(path, err)  # (the file meant, not a temporary file beside it)
         if failed is None:
             raise
     if failed is not None:

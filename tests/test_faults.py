@@ -323,3 +323,17 @@ def test_lammps_write_failures_are_one_line():
     assert failure_line(Exception("ERROR: Unknown command: foo (src/input.cpp:1)")) is None
     assert failure_line(ValueError("x")) is None
     assert failure_line(OSError(errno.ENOENT, "gone")) is None
+
+
+def test_damaged_summary_is_one_line_for_the_readers(finished, tmp_path, capsys):
+    """A summary.json cut short: Run.summary and hlpm report say so in one line naming its line."""
+    from hlpm_lammps import Run
+
+    d = _copy(finished, "reference", tmp_path)
+    text = (d / "summary.json").read_text()
+    (d / "summary.json").write_text(text[: len(text) // 2])
+    with pytest.raises(CaseError, match=rf"^{d / 'summary.json'}: line \d+: not JSON"):
+        Run.open(d).summary
+    assert main(["report", str(d), "--out", str(tmp_path / "report")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(d / "summary.json") in err[0], err

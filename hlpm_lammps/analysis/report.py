@@ -6,14 +6,13 @@ only into its own folder: report.md, and every picture each run supports (analys
 under figures/<run directory name>/.
 """
 
-import json
 import math
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..io.dump import first_frame
+from ..rundir import read_json, read_toml
 from .pictures import draw
 
 FIGURES = "figures"  # report.md's pictures: <out>/figures/<run directory name>/*.png
@@ -174,10 +173,7 @@ def report(dirs, out_dir=None):
              "PASS/FAIL is what was measured.", ""]
     images = []
     for d in dirs:
-        summary = json.loads((d / "summary.json").read_text())
-        info = json.loads((d / "model.json").read_text())
-        with open(d / "case.toml", "rb") as fh:
-            case = tomllib.load(fh)
+        summary, info, case = read_json(d / "summary.json"), read_json(d / "model.json"), read_toml(d / "case.toml")
         planned = summary.get("n_steps_planned", summary["n_steps"])  # (summaries before it: n_steps was the plan)
         incomplete = ([f"**Incomplete run: it reached step {summary['last_step']} of {planned}**; "
                        "its figures stop there.", ""] if not summary.get("complete", True) else [])
