@@ -72,6 +72,13 @@ namespace HLPM {
     bool gone;
   };
 
+  // |x_i1 - x_i2|^2
+  inline double distsq(double **x, int i1, int i2)
+  {
+    double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
+    return dx * dx + dy * dy + dz * dz;
+  }
+
   // the entries of the neighbour bond list that broke (gone; cands in the list's order) out of it
   void drop_gone(Neighbor *neighbor, const std::vector<Candidate> &cands);
 
