@@ -110,3 +110,18 @@ def plate(*extra):
                 'loads=[{name="clamp", kind="fixed", where="back", outside_circle=[0.015, 0.015, 0.011]}]',
                 "impactor.shape='flat'", "impactor.radius=0.004", "impactor.position=[0.0151, 0.0149, 0.0061]",
                 "protocol.duration=6e-5", "outputs.dump_every=100", "outputs.series_every=1", *extra)
+
+
+def stop_at_call(monkeypatch, n):
+    """interrupts.requested answers SIGINT at its n-th call (the engines ask once per chunk or step)."""
+    import signal
+
+    from hlpm_lammps import interrupts
+
+    calls = {"n": 0}
+
+    def fake():
+        calls["n"] += 1
+        return signal.SIGINT if calls["n"] == n else None
+
+    monkeypatch.setattr(interrupts, "requested", fake)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import BIN, case_path, hlpm_env
+from conftest import BIN, case_path, hlpm_env, stop_at_call
 
 
 @pytest.mark.parametrize("engine,sig", [("lammps", signal.SIGINT), ("reference", signal.SIGTERM)])
@@ -38,19 +38,6 @@ def test_signal_stops_a_run_cleanly(engine, sig, tmp_path):
     assert s["complete"] is False and 0 < s["last_step"] < 400000
 
 
-def _stop_at_call(monkeypatch, n):
-    """interrupts.requested answers SIGINT at its n-th call (the engines ask once per chunk or step)."""
-    from hlpm_lammps import interrupts
-
-    calls = {"n": 0}
-
-    def fake():
-        calls["n"] += 1
-        return signal.SIGINT if calls["n"] == n else None
-
-    monkeypatch.setattr(interrupts, "requested", fake)
-
-
 @pytest.mark.parametrize("engine", ["reference", "lammps"])
 def test_resume_ends_as_an_uninterrupted_run(engine, monkeypatch, tmp_path):
     """A breaking run with angles and contact (the small alpha-beta plate), stopped part-way,
@@ -67,7 +54,7 @@ def test_resume_ends_as_an_uninterrupted_run(engine, monkeypatch, tmp_path):
 
     c = small_fracture("protocol.n_steps=800", "outputs.dump_every=50")
     full, _ = run_case(c, engine, tmp_path / "full", progress=False)
-    _stop_at_call(monkeypatch, 200 if engine == "reference" else 3)
+    stop_at_call(monkeypatch, 200 if engine == "reference" else 3)
     with pytest.raises(Interrupted) as stopped:
         run_case(c, engine, tmp_path / "cut", progress=False, chunks=8) if engine == "lammps" else \
             run_case(c, engine, tmp_path / "cut", progress=False)

@@ -6,7 +6,6 @@ protocol.dt_safety estimated to pass."""
 
 import json
 import re
-import signal
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ from hlpm_lammps.io import deck
 from hlpm_lammps.io.dump import read_series
 from hlpm_lammps.runner import run_case
 
-from conftest import deck_folder, model, run_lmp, small_fracture
+from conftest import deck_folder, model, run_lmp, small_fracture, stop_at_call
 
 N = 403  # steps, with series_every = 10: the last row comes 3 steps after the one at 400
 
@@ -84,18 +83,6 @@ def test_a_multiple_of_series_every_gets_no_extra_lines():
     assert deck.LAST_ROW_FIX not in text and "append series.dat" not in text
 
 
-def _stop_at_call(monkeypatch, n):
-    from hlpm_lammps import interrupts
-
-    calls = {"n": 0}
-
-    def fake():
-        calls["n"] += 1
-        return signal.SIGINT if calls["n"] == n else None
-
-    monkeypatch.setattr(interrupts, "requested", fake)
-
-
 @pytest.mark.parametrize("engine", ["reference", "lammps"])
 def test_resumed_run_has_the_last_row(runs, engine, monkeypatch, tmp_path):
     """Stopped part-way, analysed (n_steps: the steps run; n_steps_planned: N), then resumed: the
@@ -105,7 +92,7 @@ def test_resumed_run_has_the_last_row(runs, engine, monkeypatch, tmp_path):
 
     from hlpm_lammps.analysis.run import analyse
 
-    _stop_at_call(monkeypatch, 150 if engine == "reference" else 3)
+    stop_at_call(monkeypatch, 150 if engine == "reference" else 3)
     with pytest.raises(Interrupted) as stopped:
         run_case(_fracture(), engine, tmp_path / "cut", progress=False, **({"chunks": 8} if engine == "lammps" else {}))
     monkeypatch.undo()
