@@ -98,7 +98,9 @@ def test_resumed_run_has_the_last_row(runs, engine, monkeypatch, tmp_path):
     monkeypatch.undo()
     part = analyse(tmp_path / "cut")
     assert not part["complete"] and part["n_steps"] == part["last_step"] < part["n_steps_planned"] == N
-    assert part["last_step"] >= stopped.value.step - stopped.value.step % 100  # (the dump's last frame)
+    # the stop waits for the next series row: the last step run is a row, and one bonds_broken
+    assert part["last_step"] == stopped.value.step and stopped.value.step % _fracture().outputs.series_every == 0
+    assert part["bonds_broken"] == part["metrics"]["bonds_broken"]
     again, _ = resume_case(tmp_path / "cut", progress=False)
     full = runs[engine][1]
     assert again["complete"] and again["n_steps"] == N and again["bonds_broken"] == full["bonds_broken"]

@@ -159,6 +159,11 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             pre = "no"
             bar.update(int(target) - bar.n)
             stop = _mpi.bcast(interrupts.requested())
+            if stop and target < n_total and target % model.series_every:
+                # run on to the next series row, so that the run's last row is its last step
+                target = min(n_total, -(-int(target) // model.series_every) * model.series_every)
+                lmp.command(f"run {target} upto start 0 stop {n_total} pre no post no")
+                bar.update(int(target) - bar.n)
             due = checkpoint_every and target % checkpoint_every == 0
             if (stop or due) and target < n_total:
                 _checkpoint(lmp, model, outdir, int(target), time.perf_counter() - t0, rank)
@@ -166,6 +171,8 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
                 bar.close()
                 lmp.command("log none")
                 raise interrupts.Interrupted(stop, int(target), n_total, outdir / CHECKPOINT)
+            if target == n_total:
+                break
         wall = time.perf_counter() - t0
         bar.close()
         lmp.commands_string(after)  # the deck's lines after its run: the last step's frames

@@ -185,6 +185,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
     bar = tqdm(total=model.n_steps, initial=start, desc=f"reference {model.name}", unit="step", disable=not progress,
                mininterval=0.5)
     shown = time.perf_counter()
+    stop = None
     for step in range(start + 1, model.n_steps + 1):  # velocity Verlet, in fix nve's order
         st.step = step
         if th is not None and (step - 1) % th.relax_steps == 0:
@@ -207,7 +208,10 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
             if now - shown > 0.5:  # the bar every ~0.5 s of wall time, whatever the model's size
                 bar.update(step - bar.n)
                 shown = now
-        stop = interrupts.requested()
+        # a stop asked for waits for the next series row, so that the run's last row is its last step
+        stop = stop or interrupts.requested()
+        if stop and step % model.series_every and step < model.n_steps:
+            continue
         if (stop or (checkpoint_every and step % checkpoint_every == 0)) and step < model.n_steps:
             dump.flush()
             save(step)
