@@ -41,6 +41,8 @@ def run_case(case, engine="lammps", outdir=None, progress=True, overwrite=False,
     if engine == "reference" and size > 1:
         raise CaseError("--engine reference runs serially; launch it without mpiexec")
     model = checked_model(case, outdir, allow_large, progress)
+    if case.outputs.checkpoint_every and "checkpoint_every" not in options:
+        options["checkpoint_every"] = case.outputs.checkpoint_every
     eng = get_engine(engine)
     eng.check(model)
     with lock.held(outdir):
@@ -88,7 +90,8 @@ def _resume(outdir, progress, keep_checkpoints):
     case = Case.from_dict(tomllib.loads((outdir / "case.toml").read_text()))
     model = build_model(case)
     checkpoints.check_pin(outdir, saved, model)
-    result = get_engine(saved["engine"]).run(model, outdir, progress=progress, resume=True)
+    every = {"checkpoint_every": case.outputs.checkpoint_every} if case.outputs.checkpoint_every else {}
+    result = get_engine(saved["engine"]).run(model, outdir, progress=progress, resume=True, **every)
     if result.rank != 0:
         _mpi.barrier()
         return None, result

@@ -25,7 +25,8 @@ def old_case(name, *overrides):
     return load_case(OLD / f"{name}.toml", list(overrides))
 
 
-ADDED_SINCE = {("outputs", "dump_digits"): 17, ("outputs", "bond_dump"): True, ("interaction", "angle_form"): "harmonic"}  # fields added after 1985bf0, and their defaults
+ADDED_SINCE = {("outputs", "dump_digits"): 17, ("outputs", "bond_dump"): True, ("interaction", "angle_form"): "harmonic",
+               ("outputs", "checkpoint_every"): 0}  # fields added after 1985bf0, and their defaults
 
 
 def _json(d):

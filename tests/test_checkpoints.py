@@ -99,3 +99,16 @@ def test_checkpoints_change_nothing(ranks, tmp_path):
     assert runs["plain"]["broken_bonds.dat"].count(b"\n") > 20
     for f in runs["plain"]:
         assert runs["plain"][f] == runs["checkpointed"][f], f
+
+
+def test_the_case_key_checkpoints_as_the_option_does(tmp_path):
+    """outputs.checkpoint_every = 250 on a 600-step run: its last checkpoint is at step 500, as
+    with --checkpoint-every 250 (which overrides the key: 200 puts it at 400)."""
+    steps = {}
+    for name, extra in (("key", ()), ("option", ("--checkpoint-every", 200))):
+        out = tmp_path / name
+        done = _hlpm("run", case_path("poisson_fracture_021"), *SETS, "--set", "outputs.checkpoint_every=250",
+                     "--engine", "reference", "--out", out, "--quiet", "--keep-checkpoints", *extra)
+        assert done.returncode == 0, done.stderr[-2000:]
+        steps[name] = json.loads((out / "checkpoint.json").read_text())["step"]
+    assert steps == {"key": 500, "option": 400}

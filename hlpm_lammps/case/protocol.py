@@ -83,6 +83,9 @@ class OutputsSpec(Spec):
                           "records every break anyway; 9 lines per particle per frame in 3D)")
     series_every: Int(1, "steps between rows of series.dat", ge=1, le=STEPS_MAX, note="(steps)")
     thermo_every: Int(1000, "steps between LAMMPS thermo lines", ge=1, le=STEPS_MAX, note="(steps)")
+    checkpoint_every: Int(0, "steps between checkpoints (checkpoint.restart, which hlpm resume continues from; "
+                             "0: only when a signal stops the run; hlpm run --checkpoint-every overrides it)",
+                          ge=0, le=STEPS_MAX, note="(steps)")
     probes: Items(ProbeSpec, "probes, [[outputs.probes]]")
     metrics: Annotated[tuple[Literal[METRICS], ...], BeforeValidator(_metrics),
                        WithJsonSchema({"type": "array", "items": {"type": "string", "enum": list(METRICS)}}),
