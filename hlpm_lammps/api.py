@@ -190,10 +190,9 @@ class Run:
 
     @cached_property
     def case(self):
-        from .case import Case
-        from .rundir import read_toml
+        from .rundir import read_case
 
-        return Case.from_dict(read_toml(self.path / "case.toml"))
+        return read_case(self.path)
 
     @cached_property
     def model_info(self):

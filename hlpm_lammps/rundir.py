@@ -52,6 +52,18 @@ def read_toml(path):
         raise CaseError(f"{path}: not TOML ({err}); the file is damaged (truncated or edited)") from None
 
 
+def read_case(rundir):
+    """A run folder's case.toml as a Case.  A folder written before both protocol.duration and
+    protocol.n_steps were refused may hold both: its run took n_steps, so n_steps is kept."""
+    from .case import Case  # (the case package's checks import the physics, which imports this module)
+
+    raw = read_toml(Path(rundir) / "case.toml")
+    proto = raw.get("protocol", {})
+    if proto.get("n_steps") is not None and proto.get("duration") is not None:
+        proto.pop("duration")
+    return Case.from_dict(raw)
+
+
 def atomic_write_json(path, obj):
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 

@@ -73,10 +73,9 @@ def resume_case(outdir, progress=True, keep_checkpoints=False):
 
 def _resume(outdir, progress, keep_checkpoints):
     import json
-    import tomllib
 
     from . import checkpoints
-    from .case import Case
+    from .rundir import read_case
 
     done = outdir / "summary.json"
     if done.exists():  # (prepare removes it at a run's start; an interrupted run's says complete: false)
@@ -87,7 +86,7 @@ def _resume(outdir, progress, keep_checkpoints):
                       "nothing to resume", file=sys.stderr)
             return summary, None
     _, saved = checkpoints.read(outdir)
-    case = Case.from_dict(tomllib.loads((outdir / "case.toml").read_text()))
+    case = read_case(outdir)
     model = build_model(case)
     checkpoints.check_pin(outdir, saved, model)
     every = {"checkpoint_every": case.outputs.checkpoint_every} if case.outputs.checkpoint_every else {}

@@ -63,6 +63,25 @@ def test_open_gives_the_same(wave):
     assert o.result is None
 
 
+def test_an_old_folder_with_both_lengths_opens(wave, tmp_path):
+    """A run folder from before duration and n_steps were refused together may hold both: it
+    opens, with the n_steps its run took."""
+    import shutil
+    import tomllib
+
+    from hlpm_lammps.case import dumps_toml
+
+    r, out = wave
+    old = tmp_path / "old"
+    shutil.copytree(out, old)
+    raw = tomllib.loads((old / "case.toml").read_text())
+    assert raw["protocol"]["duration"] > 0 and "n_steps" not in raw["protocol"]
+    raw["protocol"]["n_steps"] = r.summary["n_steps"]
+    (old / "case.toml").write_text(dumps_toml(raw))
+    proto = h.Run.open(old).case.protocol
+    assert proto.n_steps == r.summary["n_steps"] and proto.duration is None
+
+
 def test_frames_atoms_and_universe(wave):
     r, out = wave
     frames = r.frames
