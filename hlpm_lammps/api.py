@@ -19,6 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import _mpi
+from .errors import write_failures
 
 
 def case_from(case_or_path, set=None):  # noqa: A002 - the CLI's --set
@@ -60,7 +61,8 @@ def run(case_or_path, engine="lammps", out=None, set=None, overwrite=False, prog
 
     case = case_from(case_or_path, set)
     out = Path(out) if out is not None else default_outdir(case)
-    _, result = run_case(case, engine=engine, outdir=out, progress=progress, overwrite=overwrite, **options)
+    with write_failures():  # a full disk or a read-only folder: CaseError naming the file
+        _, result = run_case(case, engine=engine, outdir=out, progress=progress, overwrite=overwrite, **options)
     return Run(out, case=case, result=result, check=False)
 
 
@@ -285,7 +287,8 @@ class Run:
         Under mpiexec as :func:`run`."""
         from .runner import resume_case
 
-        _, result = resume_case(self.path, progress=progress, keep_checkpoints=keep_checkpoints)
+        with write_failures():
+            _, result = resume_case(self.path, progress=progress, keep_checkpoints=keep_checkpoints)
         return Run(self.path, result=result, check=False)
 
     def report(self, out=None):

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from . import __version__, _mpi
 from .case import CaseError, load_case
+from .errors import write_failures
 
 
 def _case(args):
@@ -290,17 +291,10 @@ def parser():
 def main(argv=None):
     args = parser().parse_args(argv)
     try:
-        return args.func(args)
+        with write_failures():  # a full disk or a read-only folder met outside the writers that say so themselves
+            return args.func(args)
     except CaseError as exc:
         print(f"hlpm: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # a full disk or a read-only folder met outside the writers that say so themselves
-        from .errors import failure_line
-
-        line = failure_line(exc)
-        if line is None:
-            raise
-        print(f"hlpm: error: {line}", file=sys.stderr)
         return 2
 
 

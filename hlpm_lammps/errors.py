@@ -59,3 +59,20 @@ def failure_line(exc):
     name = next((f for key, f in _LAMMPS_FILES.items() if what.endswith(key)), None)
     return CaseError(f"LAMMPS: {what}{f' ({name})' if name else ''}: {why or 'write failed'}: free disk space (or raise "
                      "the size limit), or make the folder writable, and run the command again")
+
+
+@contextmanager
+def write_failures():
+    """The block's write failures met outside the writers that convert their own (failure_line)
+    become CaseError, for the API's callers as for the CLI; anything else propagates."""
+    failed = None
+    try:
+        yield
+    except CaseError:
+        raise
+    except Exception as exc:
+        failed = failure_line(exc)
+        if failed is None:
+            raise
+    if failed is not None:
+        raise failed

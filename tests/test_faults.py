@@ -314,6 +314,38 @@ def test_writers_turn_a_full_disk_or_a_read_only_folder_into_one_line(code, word
             raise FileNotFoundError(errno.ENOENT, "gone")
 
 
+@pytest.mark.parametrize("api", ["run", "resume"])
+def test_api_callers_get_the_one_line_too(api, tmp_path, monkeypatch):
+    """A write the writers do not convert themselves (in.lmp, in.resume.lmp) met by a full disk:
+    hlpm_lammps.run and Run.resume raise the CaseError naming the file, as the CLI prints it."""
+    import pathlib
+
+    import hlpm_lammps as h
+    from conftest import stop_at_call
+
+    from hlpm_lammps.interrupts import Interrupted
+
+    out, case = tmp_path / "run", case_path("wave_1d_dynamic")
+    if api == "resume":
+        stop_at_call(monkeypatch, 2)
+        with pytest.raises(Interrupted):
+            h.run(case, out=out, progress=False, set={"protocol.duration": 2e-5}, chunks=4)
+        monkeypatch.undo()
+    write_text = pathlib.Path.write_text
+
+    def full(self, *a, **k):
+        if self.name in ("in.lmp", "in.resume.lmp"):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
+        return write_text(self, *a, **k)
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full)
+    with pytest.raises(CaseError, match=r"in(\.resume)?\.lmp: cannot write it \(No space left on device\)"):
+        if api == "run":
+            h.run(case, out=out, progress=False, chunks=2)
+        else:
+            h.Run.open(out).resume(progress=False)
+
+
 def test_lammps_write_failures_are_one_line():
     """LAMMPS' own write errors, raised by its Python module as Exception('ERROR ...'), name the
     file; other exceptions are not failure lines (the CLI lets them through)."""
