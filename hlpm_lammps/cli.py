@@ -2,6 +2,7 @@
 
 import argparse
 import json
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -99,14 +100,21 @@ def cmd_verify(args):
     case = _case(args)
     check_ranks(args.ranks, args.force_ranks)  # before a temporary folder is made
     opts = dict(progress=not args.quiet, ranks=args.ranks, overwrite=args.overwrite, force_ranks=args.force_ranks)
-    if args.out or args.keep:
-        base = args.out or tempfile.mkdtemp(prefix=f"hlpm-verify-{case.name}-")
-        out = compare(case, base, **opts)
-        print(f"verify: the runs are in {base}/ (reference, lammps, lammps_twin)", file=sys.stderr)
-    else:  # the run directories go with the temporary folder
-        with tempfile.TemporaryDirectory(prefix=f"hlpm-verify-{case.name}-") as base:
+    base = None
+    try:
+        if args.out or args.keep:
+            base = args.out or tempfile.mkdtemp(prefix=f"hlpm-verify-{case.name}-")
             out = compare(case, base, **opts)
-        print("verify: the runs were in a temporary folder, now removed (--keep or --out keeps them)", file=sys.stderr)
+            print(f"verify: the runs are in {base}/ (reference, lammps, lammps_twin)", file=sys.stderr)
+        else:  # the run directories go with the temporary folder
+            with tempfile.TemporaryDirectory(prefix=f"hlpm-verify-{case.name}-") as tmp:
+                out = compare(case, tmp, **opts)
+            print("verify: the runs were in a temporary folder, now removed (--keep or --out keeps them)", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (verify.terminable): its runs and their ranks are ended
+        why = str(exc) or "stopped by SIGINT"
+        where = f"the runs so far are in {base}/" if base else "their temporary folder is removed"
+        print(f"hlpm verify: {why}; its runs were ended and {where}", file=sys.stderr)
+        return 128 + (signal.SIGTERM if "SIGTERM" in why else signal.SIGINT)
     for line in report_lines(out):
         print(line, file=sys.stderr)
     print(json.dumps(out))

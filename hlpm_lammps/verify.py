@@ -248,7 +248,9 @@ def _lammps_ranks(base, ranks, progress, overwrite):
     cmd += ["--overwrite"] if overwrite else []
     code, err = run_child(cmd, capture=not progress)
     if code != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{(err or '')[-2000:]}")
+        said = [ln for ln in (err or "").splitlines() if ln.strip()]
+        last = f": {said[-1].strip()}" if said else " (its output is above)"
+        raise CaseError(f"verify: the LAMMPS run on {ranks} ranks (mpiexec -n {ranks} hlpm run) exited {code}{last}")
 
 
 def compare(case, base, progress=False, ranks=1, overwrite=False, force_ranks=False):

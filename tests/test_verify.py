@@ -191,3 +191,35 @@ def test_ranks_bounded_by_the_cores():
             verify.check_ranks(bad)
     with pytest.raises(CaseError, match="--force-ranks"):
         compare(case("wave_1d_dynamic"), "/nonexistent/never-made", ranks=os.cpu_count() + 1)
+
+
+def test_a_failed_ranks_run_is_one_line(tmp_path, monkeypatch):
+    """mpiexec -n 2 hlpm run exiting non-zero: a CaseError with its exit code and last line, not a
+    traceback holding its stderr."""
+    monkeypatch.setattr(verify, "run_child", lambda cmd, capture: (3, "noise\nhlpm: error: a reason\n\n"))
+    with pytest.raises(CaseError, match=r"^verify: the LAMMPS run on 2 ranks .* exited 3: hlpm: error: a reason$"):
+        verify._lammps_ranks(tmp_path, 2, False, False)
+
+
+def test_ctrl_c_stops_verify_with_one_line(tmp_path):
+    """SIGINT to hlpm verify once its first run has begun: exit 130, one line, no traceback, and no
+    temporary folder left."""
+    import signal
+    import time
+
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    env = hlpm_env() | {"TMPDIR": str(tmpdir)}
+    cmd = [str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), "--quiet", *SMALL,
+           "--set", "protocol.n_steps=400000"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    end = time.monotonic() + 120
+    while time.monotonic() < end and not list(tmpdir.glob("hlpm-verify-*/reference/data.lmp")):
+        time.sleep(0.1)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert p.returncode == 130 and "Traceback" not in err, err[-3000:]
+    assert lines[-1].startswith("hlpm verify: stopped by SIGINT") and len(lines) == 1, lines
+    assert not list(tmpdir.iterdir())
