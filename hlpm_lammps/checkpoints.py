@@ -56,6 +56,12 @@ def pin(outdir, model, engine):
     return {"case_sha256": case, "model_sha256": model_fingerprint(model), "engine": engine, "build": build(engine)}
 
 
+def pin_at_start(outdir, model, engine):
+    """pin() taken once, as a run starts (a case.toml edited during the run must not be pinned
+    by its later checkpoints); None when outdir holds no case.toml yet (an engine run on its own)."""
+    return pin(outdir, model, engine) if (Path(outdir) / "case.toml").is_file() else None
+
+
 def check_pin(outdir, saved, model):
     """CaseError naming every difference between the checkpoint's pin and the run that resume
     would continue now (case.toml edited, another model, engine or build)."""

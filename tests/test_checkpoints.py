@@ -112,3 +112,30 @@ def test_the_case_key_checkpoints_as_the_option_does(tmp_path):
         assert done.returncode == 0, done.stderr[-2000:]
         steps[name] = json.loads((out / "checkpoint.json").read_text())["step"]
     assert steps == {"key": 500, "option": 400}
+
+
+def test_a_case_edited_during_the_run_is_not_pinned(tmp_path, monkeypatch):
+    """case.toml edited while the run goes on: the checkpoints after the edit still pin the case
+    the run started from (taken once, at the start), so resume refuses the edited one."""
+    import signal
+
+    from hlpm_lammps import interrupts
+    from hlpm_lammps.interrupts import Interrupted
+    from hlpm_lammps.runner import run_case
+
+    from conftest import small_fracture
+
+    out, calls = tmp_path / "run", {"n": 0}
+
+    def edit_then_stop():
+        calls["n"] += 1
+        if calls["n"] == 150:
+            (out / "case.toml").write_text((out / "case.toml").read_text() + "\n# edited during the run\n")
+        return signal.SIGINT if calls["n"] == 450 else None
+
+    monkeypatch.setattr(interrupts, "requested", edit_then_stop)
+    with pytest.raises(Interrupted):
+        run_case(small_fracture("protocol.n_steps=600"), "reference", out, progress=False, checkpoint_every=100)
+    monkeypatch.undo()
+    assert json.loads((out / "checkpoint.json").read_text())["step"] == 450
+    assert "case.toml was edited since the checkpoint was written" in _refused(out)

@@ -85,7 +85,7 @@ def _targets(model, n_total, chunks, start=0, every=0):
         done = target
 
 
-def _checkpoint(lmp, model, outdir, step, wall, rank):
+def _checkpoint(lmp, model, outdir, step, wall, rank, pinned=None):
     """LAMMPS' restart file of the state after ``step`` and the driver's own state beside it,
     pinned to the run's case, model and build (checkpoints.pin).  hlpm/write_restart (the
     plugin's) leaves the live system as it is, so that the run goes on as one that writes none
@@ -94,7 +94,7 @@ def _checkpoint(lmp, model, outdir, step, wall, rank):
     lmp.command(f"hlpm/write_restart {lammps_path(outdir / (CHECKPOINT + '.new'))}")
     if rank == 0:
         os.replace(outdir / f"{CHECKPOINT}.new", outdir / CHECKPOINT)
-        checkpoints.write(outdir, "lammps", step, wall, pin=checkpoints.pin(outdir, model, "lammps"))
+        checkpoints.write(outdir, "lammps", step, wall, pin=pinned or checkpoints.pin(outdir, model, "lammps"))
 
 
 def _final_state(lmp, model):
@@ -152,6 +152,7 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
             lmp.command(f"displace_atoms all random {axes[0]} {axes[1]} {axes[2]} {TWIN_SEED} units box")
         bar = tqdm(total=n_total, initial=start, desc=f"lammps {model.name}", unit="step",
                    disable=not progress or rank != 0, mininterval=0.5)
+        pinned = checkpoints.pin_at_start(outdir, model, "lammps") if rank == 0 else None
         t0 = time.perf_counter() - saved.get("wall_s", 0.0)
         pre = "yes"
         for target in _targets(model, n_total, chunks, start, checkpoint_every):
@@ -166,7 +167,7 @@ def run(model, outdir, *, progress=True, chunks=None, write_inputs=True, timing=
                 bar.update(int(target) - bar.n)
             due = checkpoint_every and target % checkpoint_every == 0
             if (stop or due) and target < n_total:
-                _checkpoint(lmp, model, outdir, int(target), time.perf_counter() - t0, rank)
+                _checkpoint(lmp, model, outdir, int(target), time.perf_counter() - t0, rank, pinned)
             if stop and target < n_total:
                 bar.close()
                 lmp.command("log none")

@@ -157,6 +157,8 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
         series.write(outdir / "series.dat")
         log.write(outdir / "broken_bonds.dat")
 
+    pinned = checkpoints.pin_at_start(outdir, model, "reference")
+
     def save(step):
         tmp = outdir / (STATE_FILE + ".tmp")
         with writing(outdir / STATE_FILE):  # a full disk: CaseError naming the file
@@ -164,7 +166,7 @@ def run(model, outdir, *, progress=True, checkpoint_every=0, resume=False):
                 pickle.dump((st, series.rows, log.parts), fh, protocol=pickle.HIGHEST_PROTOCOL)
             tmp.replace(outdir / STATE_FILE)
         checkpoints.write(outdir, "reference", step, wall0 + time.perf_counter() - t0,
-                          pin=checkpoints.pin(outdir, model, "reference"))
+                          pin=pinned or checkpoints.pin(outdir, model, "reference"))
 
     def force_pass():
         st.f, st.pe, st.load_sums = _forces(model, field, fext, fixed, st.x, st.v)
