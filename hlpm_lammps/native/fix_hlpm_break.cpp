@@ -139,7 +139,19 @@ FixHlpmBreak::~FixHlpmBreak()
 
 int FixHlpmBreak::setmask()
 {
-  return POST_INTEGRATE;
+  return POST_INTEGRATE | POST_NEIGHBOR;
+}
+
+// every neighbour-list build, a run's set-up included (a set-up with pre no builds none): the
+// pairs broken before it are in the pair lists now
+void FixHlpmBreak::setup_post_neighbor()
+{
+  contact.rebuilt();
+}
+
+void FixHlpmBreak::post_neighbor()
+{
+  contact.rebuilt();
 }
 
 void FixHlpmBreak::init()

@@ -102,6 +102,8 @@ class FixHlpmBreak : public Fix {
   ~FixHlpmBreak() override;
   int setmask() override;
   void init() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
   void post_integrate() override;
   void write_restart(FILE *) override;
   void restart(char *) override;

@@ -4,7 +4,6 @@
 
 #include "atom.h"
 #include "comm.h"
-#include "neighbor.h"
 
 #include <mpi.h>
 
@@ -14,21 +13,23 @@ using namespace HLPM;
 void ContactWatch::broke(int i1, int i2)
 {
   fresh.push_back({i1, i2});
-  fresh_builds = neighbor->ncalls;
+}
+
+void ContactWatch::rebuilt()
+{
+  pending.clear();
+  fresh.clear();
 }
 
 void ContactWatch::start()
 {
-  if (neighbor->ncalls != seen) pending.clear();
-  seen = neighbor->ncalls;
   merge_fresh();
 }
 
-// the pairs broken since the last look into pending, unless a rebuild (a run's set-up included)
-// has come since they broke: then they are in the pair lists, and their local indices stale
+// the pairs broken since the last look into pending (a rebuild since has dropped them already)
 void ContactWatch::merge_fresh()
 {
-  if (fresh_builds == neighbor->ncalls) pending.insert(pending.end(), fresh.begin(), fresh.end());
+  pending.insert(pending.end(), fresh.begin(), fresh.end());
   fresh.clear();
 }
 

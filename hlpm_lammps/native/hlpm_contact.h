@@ -21,8 +21,10 @@ namespace HLPM {
 
     // a pair of local or ghost atoms broken now (at a check, or in the force pass when fused)
     void broke(int i1, int i2);
-    // at the start of a step's look: a rebuild since the last one has put every pending pair in
-    // the pair lists (they are dropped), and the pairs broken since join them
+    // a neighbour-list build (fix hlpm/break's post_neighbor and setup_post_neighbor): every pair
+    // broken before it is in the pair lists now, and their local indices are stale; dropped
+    void rebuilt();
+    // at the start of a step's look: the pairs broken since join the pending ones
     void start();
     // whether any rank's pending pair is closer than sqrt(cutsq) (at the positions as they are)
     bool near(double cutsq);
@@ -34,8 +36,6 @@ namespace HLPM {
    private:
     std::vector<std::array<int, 2>> pending;  // broken pairs (local indices) since the last rebuild
     std::vector<std::array<int, 2>> fresh;    // broken pairs not yet in pending
-    bigint fresh_builds = -1;                 // neighbor->ncalls when fresh was filled
-    bigint seen = -1;                         // neighbor->ncalls at the last start()
 
     void merge_fresh();
   };
