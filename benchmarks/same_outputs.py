@@ -15,6 +15,12 @@ round-off": both count as same and are listed under "roundoff". Anything else DI
 issue 21 the decks define v_t as step x dt, the same bits in every run, so every case's v_t now
 differs from d854188's by that round-off alone.)
 
+Issue 22 changed two things on purpose, which are reported and not counted as differences: a
+series.dat whose last step is no multiple of outputs.series_every gains that step's row after
+d854188's rows (and the summary's energy balance, bonds_broken and the metrics read from the rows
+take it in), and the interpenetration check's value and bound, and the energy check's value (its
+absolute value now), are oriented as every other check's.
+
 Prints a line per case and file, exits 1 when anything differs, and ends with one JSON object
 {"cases": n, "same": n, "differ": ["case/file", ...], "roundoff": [...]}. Run it with the python
 of the checkout under test (its hlpm_lammps and cases are what runs): python benchmarks/same_outputs.py
@@ -45,6 +51,20 @@ def without_t(data):
     return b"\n".join(r if r.startswith(b"#") else b" ".join(r.split(b" ")[:1] + r.split(b" ")[2:]) for r in data.split(b"\n"))
 
 
+# what issue 22 redefined on purpose: the interpenetration check's value and bound (oriented as
+# every other check's, value <= bound); and, where the last step is no multiple of series_every,
+# series.dat's row at the last step (appended after d854188's rows) and the values read there
+REDEFINED = ("health.checks.interpenetration.value", "health.checks.interpenetration.bound")
+ABS = "health.checks.energy_balance.value"  # now abs(relative drift), as value <= bound reads
+AT_LAST_ROW = ("energy.", "health.checks.energy_balance.value", "bonds_broken", "metrics.")  # (metrics: from the rows)
+
+
+def without_last_row(data):
+    """series.dat's bytes without its last row (issue 22 appends the last step's)."""
+    body = data.rstrip(b"\n").rsplit(b"\n", 1)[0]
+    return body + b"\n"
+
+
 def t_ok(path, dt):
     s = np.loadtxt(path, ndmin=2)
     return bool(np.all(np.abs(s[:, 1] - s[:, 0] * dt) <= TOL * s[:, 0] * dt))
@@ -70,6 +90,7 @@ def outputs(rundir):
         files[f] = {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)}
         if f == "series.dat":
             files[f]["sha256_without_v_t"] = hashlib.sha256(without_t(data)).hexdigest()
+            files[f]["sha256_without_v_t_and_last_row"] = hashlib.sha256(without_t(without_last_row(data))).hexdigest()
     return files, flat(json.loads((rundir / "summary.json").read_text()))
 
 
@@ -90,14 +111,24 @@ def compare(name, rundir, want):
     """One line per file and the summary; returns (differing, same to round-off) as 'case/file' lists."""
     files, summary = outputs(rundir)
     bad, near = [], []
+    rows = np.loadtxt(rundir / "series.dat", ndmin=2)[:, 0] if (rundir / "series.dat").exists() else np.zeros(0)
+    extra_row = len(rows) > 1 and rows[-1] - rows[-2] != rows[1] - rows[0]  # the last step, off the interval
     for f, rec in ((f, r) for f, r in want.items() if f != "summary"):
         now = files.get(f, {})
         near_t = f == "series.dat" and now.get("sha256_without_v_t") == rec["sha256_without_v_t"]
+        plus_row = f == "series.dat" and extra_row and now.get("sha256_without_v_t_and_last_row") == rec["sha256_without_v_t"]
         verdict = "same" if now.get("sha256") == rec["sha256"] else \
-            "same but v_t" if near_t and t_ok(rundir / f, want["summary"]["dt_s"]) else "DIFFERS"
+            "same but v_t" if near_t and t_ok(rundir / f, want["summary"]["dt_s"]) else \
+            "same but v_t, plus the last step's row" if plus_row and t_ok(rundir / f, want["summary"]["dt_s"]) else "DIFFERS"
         (bad if verdict == "DIFFERS" else near if verdict != "same" else []).append(f"{name}/{f}")
         print(f"{name} {f}: {verdict} ({now.get('bytes', 'missing')} bytes; recorded {rec['bytes']})")
     rec, got = want["summary"], {k: summary.get(k, "missing") for k in want["summary"]}
+    meant = [k for k in rec if (k in REDEFINED or (extra_row and k.startswith(AT_LAST_ROW))) and got[k] != rec[k]]
+    meant += [k for k in rec if k == ABS and k not in meant and isinstance(got[k], float) and got[k] == abs(rec[k]) != rec[k]]
+    if meant:
+        print(f"{name} summary.json: redefined by issue 22, not compared: "
+              + "; ".join(f"{k}: {got[k]!r} vs {rec[k]!r}" for k in meant))
+    rec = {k: v for k, v in rec.items() if k not in meant}
     keys = [k for k in rec if got[k] != rec[k]]
     far = [k for k in keys if not (isinstance(got[k], float) and isinstance(rec[k], float)
                                    and abs(got[k] - rec[k]) <= TOL * max(abs(rec[k]), abs(got[k])))]
@@ -114,14 +145,20 @@ def main():
     ap.add_argument("--out", help="folder for the run folders (default: a temporary one, removed after)")
     ap.add_argument("--reference", default=str(REFERENCE), help="the recorded outputs (default: %(default)s)")
     ap.add_argument("--timeout", type=float, default=3600, help="seconds per case (default: %(default)s)")
+    ap.add_argument("--no-run", action="store_true", help="compare the run folders already in --out, running nothing")
     args = ap.parse_args()
+    if args.no_run and not args.out:
+        ap.error("--no-run compares the folders in --out: give --out")
     ref = json.loads(Path(args.reference).read_text())
     names = args.case or [c for c in ref if not c.startswith("_")]
     tmp = None if args.out else tempfile.TemporaryDirectory(prefix="same_outputs_")
     root = Path(args.out or tmp.name)
     differ, roundoff = [], []
     for name in names:
-        seconds, error = run_case(name, root / name, args.timeout) if name in ref else (0.0, "not recorded")
+        if args.no_run:
+            seconds, error = 0.0, None if (root / name / "summary.json").exists() else f"no run in {root / name}"
+        else:
+            seconds, error = run_case(name, root / name, args.timeout) if name in ref else (0.0, "not recorded")
         print(f"{name}: ran in {seconds:.1f} s" if not error else f"{name}: DIFFERS, run failed: {error}")
         bad, near = compare(name, root / name, ref[name]) if not error else ([f"{name}/run"], [])
         differ, roundoff = differ + bad, roundoff + near
