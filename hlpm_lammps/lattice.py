@@ -138,6 +138,24 @@ def bonds(kind, r0, points, shells=None):
     return pairs[order], btype[order]
 
 
+def crossing(points, pairs, segments):
+    """Mask of the bonds (pairs into points, m) whose segment crosses one of the segments
+    [x1, y1, x2, y2] (m) in the x-y plane: both ends of each strictly on opposite sides of the
+    other's line (a site exactly on a crack's line keeps its bonds)."""
+    cut = np.zeros(len(pairs), bool)
+    if len(pairs) == 0:
+        return cut
+    p, q = points[pairs[:, 0], :2], points[pairs[:, 1], :2]
+    for x1, y1, x2, y2 in segments:
+        a, b = np.array([x1, y1]), np.array([x2, y2])
+
+        def side(o, d, pts):  # sign of the cross product (d - o) x (pts - o)
+            return np.sign((d[..., 0] - o[..., 0]) * (pts[..., 1] - o[..., 1]) - (d[..., 1] - o[..., 1]) * (pts[..., 0] - o[..., 0]))
+
+        cut |= (side(a, b, p) * side(a, b, q) < 0) & (side(p, q, a[None, :]) * side(p, q, b[None, :]) < 0)
+    return cut
+
+
 def angles_60(points, pairs):
     """Angle triplets (a, centre, b) between adjacent bonds 60 degrees apart (triangular lattice).
 

@@ -37,6 +37,10 @@ class Material:
         Tensile strength, Pa.
     eps_max : float or None
         Tensile failure strain; ``sigma_ts / E`` when not given.
+    G_c : float or None
+        Fracture energy, J/m^2 (interaction.failure = "brittle": fracture_energy.py).
+    K_Ic : float or None
+        Fracture toughness, Pa m^0.5 (instead of G_c).
     """
 
     E: float
@@ -45,6 +49,8 @@ class Material:
     sigma_ts: float | None = None
     eps_max: float | None = None
     name: str = field(default="custom")
+    G_c: float | None = None
+    K_Ic: float | None = None
 
     @property
     def failure_strain(self):

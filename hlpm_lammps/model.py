@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 from . import lattice as lat
 from . import potentials
 from .errors import CaseError
+from .fracture_energy import case_failure_strain
 from .laws import make_law
 from .loads import resolve_loads, resolve_probes
 from .rigid import ContactLaw, Impactor, deflection_probe, make_impactor, make_supports, no_slip_limit, with_rigid_stiffness
@@ -131,6 +132,9 @@ def _specimen(case, law):
         if len(p) == 0:
             raise CaseError(f"geometry.bodies.{b}: holds no lattice site (size {list(bspec.size)} m, r0 {spec.r0:g} m)")
         pr, ty = lat.bonds(spec.kind, spec.r0, p, law.shells)
+        if bspec.cracks:  # pre-cracks: the bonds across them are never made (nor their angles)
+            keep = ~lat.crossing(p, pr, bspec.cracks)
+            pr, ty = pr[keep], ty[keep]
         if law.angle_type is not None:
             angles.append(lat.angles_60(p, pr[ty == 0]) + offset)
         pts.append(p)
@@ -206,7 +210,7 @@ def _time_step(case, omega, mass, impactor):
 def build_model(case):
     """Build the complete :class:`Model` of a validated case (vectorised; ~seconds for 1e6 particles)."""
     material, spec, inter = case.material.material(), case.lattice, case.interaction
-    eps = material.failure_strain if inter.breaking else None
+    eps = case_failure_strain(case)  # strength: eps_max; brittle: from G_c and r0 (fracture_energy.py)
     law = make_law(material, spec, inter, eps)
     mass = potentials.particle_mass(material, spec)
     positions, body, bonds, bond_type, angles = _specimen(case, law)

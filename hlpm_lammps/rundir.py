@@ -222,6 +222,7 @@ def model_info(model):
         "r0_m": model.r0,
         "deck_length_per_m": model.deck_length,
         "law_info": model.info,  # the law's constants and, for lj and quartic, the strength it implies
+        "failure": _failure_info(model),
         "series_length_powers": series_length_powers(model),
         "bodies": [
             {"name": b, "first_id": int(np.flatnonzero(model.body == i)[0]) + 1,
@@ -232,6 +233,15 @@ def model_info(model):
         "loads": _loads_info(model),
         "thermal": _thermal_info(model),
     }
+
+
+def _failure_info(model):
+    """The failure mode, its failure strain and the lattice's fracture energy (fracture_energy.info)."""
+    from . import fracture_energy
+
+    case = model.case
+    eps = fracture_energy.case_failure_strain(case) if model.breaking else None
+    return fracture_energy.info(case.material.material(), case.lattice, case.interaction, model.law, eps)
 
 
 THERMAL_ARRAYS = "thermal.npz"  # a thermal model's per-particle phase, grain-boundary flag, burning temperature

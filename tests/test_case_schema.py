@@ -26,7 +26,8 @@ def old_case(name, *overrides):
 
 
 ADDED_SINCE = {("outputs", "dump_digits"): 17, ("outputs", "bond_dump"): True, ("interaction", "angle_form"): "harmonic",
-               ("outputs", "checkpoint_every"): 0}  # fields added after 1985bf0, and their defaults
+               ("outputs", "checkpoint_every"): 0, ("interaction", "failure"): "strength"}  # fields added after 1985bf0, and their defaults
+BODY_ADDED_SINCE = {"cracks": []}  # each body's
 
 
 def _json(d):
@@ -38,6 +39,9 @@ def _as_1985bf0(d):
     """A resolved dict of today without the fields added since 1985bf0, each at its default."""
     for (table, key), default in ADDED_SINCE.items():
         assert d[table].pop(key) == default
+    for body in d["geometry"]["bodies"]:
+        for key, default in BODY_ADDED_SINCE.items():
+            assert body.pop(key) == default
     return d
 
 

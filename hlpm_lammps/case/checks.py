@@ -52,9 +52,21 @@ def two_layer_nu(case):
 
 
 def breaking_strain(case):
-    """Breaking bonds need a failure strain."""
-    if case.interaction.breaking and case.material.material().failure_strain is None:
+    """Breaking bonds need a failure strain: eps_max or sigma_ts (strength), or G_c or K_Ic and a
+    critical strain the law can carry (brittle; fracture_energy.failure_strain)."""
+    from ..errors import CaseError
+    from ..fracture_energy import case_failure_strain
+
+    inter = case.interaction
+    if not inter.breaking:
+        return
+    if inter.failure == "strength" and case.material.material().failure_strain is None:
         fail("material: breaking needs sigma_ts or eps_max (or set interaction.breaking = false)")
+    if inter.failure == "brittle":
+        try:
+            case_failure_strain(case)
+        except CaseError as exc:
+            fail(str(exc).replace("{", "{{").replace("}", "}}"))
 
 
 def force_table_reach(case):
@@ -124,6 +136,14 @@ def planar_velocities(case):
             fail(f"{key} = {list(v)}: a 2D model has no z component")
 
 
+def cracks_in_a_plane(case):
+    """A pre-crack is a segment in the x-y plane: a chain has none to cut."""
+    if case.lattice.kind == "chain":
+        for b, body in enumerate(case.bodies):
+            if body.cracks:
+                fail(f"geometry.bodies.{b}.cracks: a chain has no plane for a crack segment (use a 2D or 3D lattice)")
+
+
 def phase_regions(case):
     """Every region of a phase overlaps some body (in the x-y plane)."""
     from .geometry import box_meets, circle_meets, rectangle
@@ -151,6 +171,9 @@ def thermal_model(case):
         fail("thermal: impactors and supports are not implemented with the thermal model")
     if case.interaction.eps_compression is not None:
         fail("thermal: no compression threshold with the thermal model")
+    if case.interaction.failure != "strength":
+        fail(f"thermal: interaction.failure = '{case.interaction.failure}' is not carried by the thermal model yet "
+             "(its phases fail at their strength: failure = 'strength')")
     if "fracture" in case.outputs.metrics:
         fail("thermal: outputs.metrics 'fracture' times cracks in the relaxation's own (fictitious) time; a "
              "thermal run reports its figures without it (max_temperature_K, time_of_first_break_s, ...)")
@@ -218,4 +241,4 @@ def rigid_reach(case):
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
 #: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
-          planar_velocities, thermal_model, load_magnitudes, rigid_reach, phase_regions)
+          planar_velocities, thermal_model, load_magnitudes, rigid_reach, phase_regions, cracks_in_a_plane)

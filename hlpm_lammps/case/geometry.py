@@ -1,4 +1,4 @@
-"""[geometry]: the bodies, their holes and notches."""
+"""[geometry]: the bodies, their holes, notches and pre-cracks."""
 
 from typing import Annotated
 
@@ -81,8 +81,31 @@ def _notches(v):
     return tuple(tuple(float(x) for x in n) for n in v)
 
 
+def _cracks(v):
+    if not isinstance(v, (list, tuple)):
+        fail("{loc}: must be a list of segments [x1, y1, x2, y2] (m)")
+    for j, c in enumerate(v):
+        if not isinstance(c, (list, tuple)) or len(c) != 4 or not all(_is_number(x) for x in c):
+            fail(f"{{loc}}.{j}: must be a segment [x1, y1, x2, y2] (m)")
+    return tuple(tuple(float(x) for x in c) for c in v)
+
+
+def segment_meets(lo, hi, seg):
+    """Whether the segment [x1, y1, x2, y2] has a point in the rectangle [lo, hi] (Liang-Barsky)."""
+    p0, d = np.asarray(seg[:2]), np.asarray(seg[2:]) - np.asarray(seg[:2])
+    t0, t1 = 0.0, 1.0
+    for a in range(2):
+        if d[a] == 0.0:
+            if not lo[a] <= p0[a] <= hi[a]:
+                return False
+            continue
+        ta, tb = sorted(((lo[a] - p0[a]) / d[a], (hi[a] - p0[a]) / d[a]))
+        t0, t1 = max(t0, ta), min(t1, tb)
+    return t0 <= t1
+
+
 class BodySpec(Spec):
-    """[[geometry.bodies]]: a box of lattice sites, less its holes and notches."""
+    """[[geometry.bodies]]: a box of lattice sites, less its holes, notches and pre-cracks."""
 
     model_config = ConfigDict(json_schema_extra=optional_name)
     PATH = "geometry.bodies.{i}"
@@ -97,6 +120,11 @@ class BodySpec(Spec):
     notches: Annotated[tuple[tuple[float, float, float, float], ...], BeforeValidator(_notches),
                        WithJsonSchema({"type": "array", "items": vector_schema((4,))}),
                        _field((), "boxes [xlo, xhi, ylo, yhi] (m, absolute) cut out of the body")]
+    cracks: Annotated[tuple[tuple[float, float, float, float], ...], BeforeValidator(_cracks),
+                      WithJsonSchema({"type": "array", "items": vector_schema((4,))}),
+                      _field((), "pre-cracks of zero width: segments [x1, y1, x2, y2] (m, absolute) that no bond "
+                                 "crosses (a bond whose segment crosses one is left out; in 3D the crack is the "
+                                 "segment swept along z)")]
     random_holes: RandomHolesSpec | None = _field(None, "random circular holes")
     fill: Choice(("nodes", "cells"), "nodes", "nodes: sites on [0, size]; cells: one lattice cell per site "
                                                "inside the box")
@@ -118,6 +146,11 @@ class BodySpec(Spec):
                 fail(f"{{loc}}.notches.{j} = {list(n)}: need xlo <= xhi and ylo <= yhi")
             if not box_meets(lo, hi, n):
                 fail(f"{{loc}}.notches.{j} = {list(n)}: misses the body {_span(lo, hi)}")
+        for j, c in enumerate(self.cracks):
+            if c[0] == c[2] and c[1] == c[3]:
+                fail(f"{{loc}}.cracks.{j} = {list(c)}: a crack needs two distinct ends")
+            if not segment_meets(lo, hi, c):
+                fail(f"{{loc}}.cracks.{j} = {list(c)}: misses the body {_span(lo, hi)}")
         holes = self.random_holes
         if holes is not None and holes.area_fraction > 0:
             need, room = 2 * (holes.radius_min + holes.margin), float(min(hi - lo))

@@ -6,6 +6,7 @@ import numpy as np
 from pydantic import BeforeValidator, ConfigDict, WithJsonSchema, model_validator
 
 from .. import materials
+from ..fracture_energy import FAILURE_MODES
 from .fields import STEPS_MAX, Choice, Flag, Int, Num, Spec, Vector, _field, _is_number, fail, hint, vector_schema
 
 LATTICES = ("chain", "triangular", "cubic_fd")
@@ -33,6 +34,10 @@ class MaterialSpec(Spec):
     sigma_ts: Num(None, "tensile strength, Pa (gives eps_max = sigma_ts / E when eps_max is not given)",
                   positive=True)
     eps_max: Num(None, "tensile failure strain of a bond (dimensionless); default sigma_ts / E", positive=True)
+    G_c: Num(None, "fracture energy, J/m^2: with interaction.failure = 'brittle' it sets the bonds' critical strain "
+                   "from r0 (docs/physics.md#fracture-energy)", positive=True)
+    K_Ic: Num(None, "fracture toughness, Pa m^0.5, instead of G_c: G_c = K_Ic^2 / E' (E' = E in plane stress, "
+                    "E / (1 - nu^2) in plane strain and 3D)", positive=True)
     preset: Annotated[str, BeforeValidator(str),
                       _field("", "named material whose E, nu, rho, sigma_ts (eps_max) fill the keys not given",
                              {"enum": ["", *materials.PRESETS]})]
@@ -47,8 +52,15 @@ class MaterialSpec(Spec):
                  f"known: {', '.join(materials.PRESETS)}")
         return {**materials.preset(name), **data}
 
+    @model_validator(mode="after")
+    def _one_toughness(self):
+        if self.G_c is not None and self.K_Ic is not None:
+            fail(f"{{loc}}: give G_c (J/m^2) or K_Ic (Pa m^0.5), not both (G_c = {self.G_c:g}, K_Ic = {self.K_Ic:g})")
+        return self
+
     def material(self):
-        return materials.Material(self.E, self.nu, self.rho, self.sigma_ts, self.eps_max, self.preset or "custom")
+        return materials.Material(self.E, self.nu, self.rho, self.sigma_ts, self.eps_max, self.preset or "custom",
+                                  self.G_c, self.K_Ic)
 
 
 class LatticeSpec(Spec):
@@ -103,6 +115,10 @@ class InteractionSpec(Spec):
                                 "(+ stretch-stretch coupling), two_layer (1st + 2nd neighbours), lj (Mie), "
                                 "table (force_table), quartic (LAMMPS bond_style quartic)")
     breaking: Flag(True, "bonds break past the material's failure strain")
+    failure: Choice(FAILURE_MODES, "strength",
+                    "how a bond fails: strength (at eps_max = sigma_ts / E, whatever r0) or brittle (at the critical "
+                    "strain that makes a straight crack release material.G_c, which follows r0 as r0^-1/2; "
+                    "docs/physics.md#fracture-energy)")
     break_every: Int(1, "look for broken bonds every this many steps", ge=1, le=STEPS_MAX, note="(steps)")
     k2_over_k1: Num(1.0 / 3.0, "two_layer: second- over nearest-neighbour stiffness (dimensionless)",
                     lo=0.0, hi=100.0)

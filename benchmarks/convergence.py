@@ -1,0 +1,152 @@
+"""Does a notched plate's peak load converge as the lattice is refined? (docs/physics.md#fracture-energy)
+
+The plate: single-edge-cracked epoxy in tension, 40 x 40 mm, 1 mm thick (plane stress), a sharp
+pre-crack of 12 mm (geometry.bodies.N.cracks, zero width, so its tip is the same at every r0) from
+the left edge at mid-height, top and bottom faces pulled apart at V per face (y only). The alpha law
+(nu = 1/3, the triangular lattice's own). E 3.26 GPa, rho 1100 kg/m^3 and sigma_ts 62.86 MPa are
+the epoxy of the shipped plate cases (docs/cases.md#epoxy-plate-with-holes). G_c = 200 J/m^2 is
+chosen once, in the middle of the 100-300 J/m^2 the issue gives for epoxy's measured G_Ic; the
+study is of convergence, so no published load is its target.
+
+Why it is quasi-static: at V = 0.1 m/s per face the plate's strain rate is 5 /s. The brittle
+mode's peak comes at about 6.6e-4 s into the pull (the strength mode's at r0 = 0.4 mm at 9.6e-4
+s). That is 15 round trips of a longitudinal wave across the plate (2 H / c = 4.4e-5 s at the
+lattice's c = 1826 m/s), and the velocity step's own stress wave is rho c V = 0.2 MPa, 2.5 % of
+the peak's nominal stress (8.4 MPa). The load is read as the top face's internal force
+(series.dat f_load0[2]), averaged over one round trip (2 H / c), which removes the remaining
+ringing. dt_safety is 0.35, so that the energy balance holds within its 1 % through the
+dynamic split that follows the peak (at 0.5 it drifted 1.1 %).
+
+Each r0 is run in each failure mode: strength (eps_max = sigma_ts / E at every r0) and brittle
+(eps_c from G_c and r0). Two runs go at once, each serial. Per run it reports:
+
+- the peak load;
+- the energy the breaks released;
+- the crack's length along its track (the fracture metric's crack_length_m);
+- the measured fracture energy, G_meas = released / (crack length x thickness).
+
+It ends with one JSON line: peak_spread_<mode> (largest over smallest peak across the r0 values,
+minus 1), G_ratio_<mode> (G_meas / G_c, the one furthest from 1), and the table's rows.
+peak_spread_softening and G_ratio_softening stay null until the softening mode exists.
+
+    python benchmarks/convergence.py --quick    # r0 = 0.4 and 0.2 mm (about 3 minutes here)
+    python benchmarks/convergence.py            # and 0.1 mm (about 25 minutes)
+"""
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+BIN = Path(sys.executable).parent
+E, NU, RHO, SIGMA_TS, G_C = 3.26e9, 1.0 / 3.0, 1100.0, 62.86e6, 200.0
+W = H = 0.04  # m
+A = 0.012  # m, the pre-crack
+THICKNESS = 1.0e-3  # m
+V = 0.1  # m/s per face
+DURATION = 1.1e-3  # s: past the strength mode's peak at the coarsest r0 (~9e-4 s) and the split after it
+MODES = ("strength", "brittle")
+DT_SAFETY = 0.35
+
+
+def case(r0, mode):
+    """The plate's case as a dict (docs/case_schema.md)."""
+    steps = DURATION / (2.37e-4 * r0 * DT_SAFETY / 0.5)  # dt = 0.5 x the stability limit is 2.37e-4 s/m x r0 here
+    return {
+        "name": f"sent_{mode}_r0_{r0 * 1e3:g}mm",
+        "description": "benchmarks/convergence.py: single-edge-cracked epoxy plate, quasi-static tension",
+        "material": {"E": E, "nu": NU, "rho": RHO, "sigma_ts": SIGMA_TS, "G_c": G_C},
+        "lattice": {"kind": "triangular", "r0": r0, "thickness": THICKNESS, "plane": "stress"},
+        "interaction": {"law": "alpha", "failure": mode, "contact": False},
+        "geometry": {"bodies": [{"name": "plate", "size": [W, H], "cracks": [[0.0, H / 2, A, H / 2]]}]},
+        "loads": [{"name": "pull_top", "kind": "velocity", "where": "top", "velocity": [0.0, V, 0.0], "dofs": "y"},
+                  {"name": "pull_bottom", "kind": "velocity", "where": "bottom", "velocity": [0.0, -V, 0.0], "dofs": "y"}],
+        "protocol": {"dt_safety": DT_SAFETY, "duration": DURATION},
+        "outputs": {"series_every": max(1, int(steps / 3000)), "dump_every": max(1, int(steps / 4)),
+                    "bond_dump": False, "thermo_every": 100000, "metrics": ["fracture"]},
+    }
+
+
+def run(r0, mode, root):
+    from hlpm_lammps.case import dumps_toml
+
+    d = case(r0, mode)
+    path = root / f"{d['name']}.toml"
+    path.write_text(dumps_toml(d))
+    out = root / d["name"]
+    p = subprocess.run([str(BIN / "hlpm"), "run", str(path), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"{d['name']}: hlpm run failed: {p.stderr[-1500:]}")
+    return measure(out, r0, mode)
+
+
+def measure(out, r0, mode):
+    from hlpm_lammps.api import Run
+
+    r = Run.open(out)
+    s, info = r.summary, r.model_info
+    t, f = np.asarray(r.series["time_s"]), np.abs(np.asarray(r.series["f_load0[2]"]))
+    window = max(1, int(round(2 * H / info["lattice_wave_speed_m_s"] / (t[1] - t[0]))))
+    smooth = np.convolve(f, np.ones(window) / window, mode="valid")
+    peak = float(smooth.max())
+    released = s["energy"]["released_by_breaks_J"]
+    length = s["metrics"]["crack_length_m"]
+    g_meas = released / (length * THICKNESS) if length else None
+    return {"mode": mode, "r0_mm": r0 * 1e3, "particles": s["n_particles"], "steps": s["n_steps"],
+            "eps_failure": info["failure"]["eps_failure"], "G_lattice_J_m2": info["failure"]["G_lattice_J_m2"],
+            "peak_load_N": peak, "peak_time_s": float(t[np.argmax(smooth) + window // 2]),
+            "raw_peak_N": float(f.max()), "released_J": released, "crack_length_mm": length * 1e3,
+            "bonds_broken": s["bonds_broken"], "G_meas_J_m2": g_meas,
+            "G_ratio": None if g_meas is None else g_meas / G_C, "health_ok": s["health"]["ok"],
+            "wall_s": s["wall_s"]}
+
+
+def lefm_peak():
+    """LEFM's peak load (N) for the plate under uniform tension: K_Ic / (F(a/W) sqrt(pi a)) W t, with
+    Tada's SENT factor; the faces here are pulled at a uniform velocity (fixed grips), which
+    lowers F a little, so it is a guide, not a target."""
+    x = A / W
+    f = 1.12 - 0.231 * x + 10.55 * x ** 2 - 21.72 * x ** 3 + 30.39 * x ** 4
+    return math.sqrt(E * G_C) / (f * math.sqrt(math.pi * A)) * W * THICKNESS
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="r0 = 0.4 and 0.2 mm only")
+    ap.add_argument("--out", help="keep the run folders here (default: a temporary folder)")
+    args = ap.parse_args()
+    r0s = (0.4e-3, 0.2e-3) if args.quick else (0.4e-3, 0.2e-3, 0.1e-3)
+    tmp = None if args.out else tempfile.TemporaryDirectory(prefix="convergence_")
+    root = Path(args.out or tmp.name)
+    root.mkdir(parents=True, exist_ok=True)
+    jobs = [(r0, mode) for r0 in sorted(r0s, reverse=True) for mode in MODES]
+    with ThreadPoolExecutor(max_workers=2) as pool:  # two serial runs at once (2 cores here)
+        rows = list(pool.map(lambda j: run(*j, root), jobs))
+    print(f"LEFM guide: peak load {lefm_peak():.1f} N (K_Ic = sqrt(E G_c) = {math.sqrt(E * G_C) / 1e6:.3f} MPa m^0.5)")
+    print("| mode | r0 mm | particles | eps_failure | G_lattice J/m^2 | peak N | at s | crack mm | bonds broken | G_meas J/m^2 | G_meas/G_c | healthy | loop s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['mode']} | {r['r0_mm']:g} | {r['particles']} | {r['eps_failure']:.4g} | {r['G_lattice_J_m2']:.0f} | "
+              f"{r['peak_load_N']:.1f} | {r['peak_time_s']:.3g} | {r['crack_length_mm']:.1f} | {r['bonds_broken']} | "
+              f"{r['G_meas_J_m2'] or float('nan'):.0f} | {r['G_ratio'] or float('nan'):.3f} | {r['health_ok']} | {r['wall_s']:.0f} |")
+    out = {"r0_mm": [r * 1e3 for r in r0s], "lefm_peak_N": lefm_peak()}
+    for mode in MODES + ("softening",):
+        mine = [r for r in rows if r["mode"] == mode]
+        peaks = [r["peak_load_N"] for r in mine]
+        out[f"peak_spread_{mode}"] = max(peaks) / min(peaks) - 1 if peaks else None
+        ratios = [r["G_ratio"] for r in mine if r["G_ratio"] is not None]
+        out[f"G_ratio_{mode}"] = max(ratios, key=lambda g: abs(g - 1)) if ratios else None
+    out["rows"] = rows
+    if tmp:
+        tmp.cleanup()
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
