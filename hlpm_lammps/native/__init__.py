@@ -1,6 +1,7 @@
 """The LAMMPS plugin of hlpm_lammps (hlpmplugin.so): fix hlpm/break, hlpm/nve, hlpm/sum,
-hlpm/conduct, bond_style hlpm/harmonic, hlpm/thermal and angle_style hlpm/cosine, one .h/.cpp pair
-each in this folder, compiled at ``pip install`` (build.py, CMakeLists.txt).
+hlpm/conduct, hlpm/damage, bond_style hlpm/harmonic, hlpm/thermal, hlpm/softening and
+angle_style hlpm/cosine, one .h/.cpp pair each in this folder, compiled at ``pip install``
+(build.py, CMakeLists.txt).
 
 The package registers this folder in the ``lammps.plugins`` entry point group
 (pyproject.toml), so the ``lmp`` of the environment loads the plugin at its start with no
@@ -23,8 +24,8 @@ from ..errors import CaseError
 HERE = Path(__file__).resolve().parent
 LIBRARY = "hlpmplugin.so"
 RECORD = "hlpmplugin.json"
-STYLES = {"fix": ["hlpm/break", "hlpm/nve", "hlpm/sum", "hlpm/conduct"],
-          "bond": ["hlpm/harmonic", "hlpm/thermal"], "angle": ["hlpm/cosine"], "command": ["hlpm/write_restart"]}
+STYLES = {"fix": ["hlpm/break", "hlpm/nve", "hlpm/sum", "hlpm/conduct", "hlpm/damage"],
+          "bond": ["hlpm/harmonic", "hlpm/thermal", "hlpm/softening"], "angle": ["hlpm/cosine"], "command": ["hlpm/write_restart"]}
 REBUILD = "pip install -e . (or python -m hlpm_lammps.native)"
 
 

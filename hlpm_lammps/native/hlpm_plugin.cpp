@@ -1,11 +1,13 @@
-// The registration of hlpm_lammps' LAMMPS plugin (hlpmplugin.so): its seven styles and a
+// The registration of hlpm_lammps' LAMMPS plugin (hlpmplugin.so): its nine styles and a
 // command, as LAMMPS' examples/plugins register theirs.  Built by CMakeLists.txt beside this file at pip install.
 
 #include "angle_hlpm_cosine.h"
 #include "bond_hlpm_harmonic.h"
+#include "bond_hlpm_softening.h"
 #include "bond_hlpm_thermal.h"
 #include "fix_hlpm_break.h"
 #include "fix_hlpm_conduct.h"
+#include "fix_hlpm_damage.h"
 #include "fix_hlpm_nve.h"
 #include "fix_hlpm_sum.h"
 #include "hlpm_write_restart.h"
@@ -78,6 +80,10 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   p.info = "fix nve in one pass per step (hlpm_lammps)";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmNve>;
   (*reg)(&p, lmp);
+  p.name = "hlpm/damage";
+  p.info = "the per-bond history of bond_style hlpm/softening and its dissipated energy (hlpm_lammps)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixHlpmDamage>;
+  (*reg)(&p, lmp);
 
   p.style = "bond";
   p.name = "hlpm/thermal";
@@ -87,6 +93,10 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   p.name = "hlpm/harmonic";
   p.info = "bond_style harmonic with fix hlpm/break's stretch check in its force pass (hlpm_lammps)";
   p.creator.v1 = (lammpsplugin_factory1 *) &bond_creator<BondHlpmHarmonic>;
+  (*reg)(&p, lmp);
+  p.name = "hlpm/softening";
+  p.info = "cohesive bond with linear softening and a per-bond history (hlpm_lammps)";
+  p.creator.v1 = (lammpsplugin_factory1 *) &bond_creator<BondHlpmSoftening>;
   (*reg)(&p, lmp);
 
   p.style = "angle";

@@ -5,8 +5,10 @@
 #include "angle.h"
 #include "atom.h"
 #include "error.h"
+#include "fix_hlpm_damage.h"
 #include "force.h"
 #include "hlpm_common.h"
+#include "modify.h"
 #include "neighbor.h"
 
 #include <algorithm>
@@ -30,6 +32,8 @@ void Topology::forget_bond(int i, tagint t, int btype)
       atom->bond_atom[i][k] = atom->bond_atom[i][k + 1];
       atom->bond_type[i][k] = atom->bond_type[i][k + 1];
     }
+    for (Fix *f : modify->get_fix_by_style("^hlpm/damage$"))  // the bonds' histories shift with their slots
+      if (auto *damage = dynamic_cast<FixHlpmDamage *>(f)) damage->shift(i, m, num[i]);
     num[i]--;
     break;
   }

@@ -1,6 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
    hlpm_lammps plugin: the topology edits of a bond or angle removal (fix hlpm/break), in place:
-   the atoms' bond and angle arrays, the 1-2 special lists and the neighbour angle list.
+   the atoms' bond and angle arrays (with fix hlpm/damage's per-slot history), the 1-2 special
+   lists and the neighbour angle list.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_HLPM_TOPOLOGY_H
@@ -20,7 +21,7 @@ namespace HLPM {
 
     // the bond of type btype to atom t out of local atom i's topology (if i stores it) and t out
     // of i's 1-2 specials (an error unless the 1-3 and 1-4 lists are the 1-2 list: special_bonds
-    // weights of 1 for 1-3 and 1-4)
+    // weights of 1 for 1-3 and 1-4); a fix hlpm/damage's history shifts with the bond slots
     void forget_bond(int i, tagint t, int btype);
 
     // every rank learns every pair (lower ID first) in mypairs, this rank's removed bonds of type
