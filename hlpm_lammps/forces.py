@@ -23,6 +23,13 @@ class BondForces:
         self.K = np.array([bt.k / 2.0 for bt in self.types])[self.btype]
         self.r0 = np.array([bt.r0 for bt in self.types])[self.btype]
         self.harmonic = all(bt.table is None and bt.quartic is None for bt in self.types)
+        soft = [bt.softening for bt in self.types]
+        self.softening = any(sp is not None for sp in soft)  # bond_style hlpm/softening: every type softens
+        if self.softening:
+            self.d0 = np.array([sp[0] for sp in soft])[self.btype]
+            self.df = np.array([sp[1] for sp in soft])[self.btype]
+            self.h = np.zeros(len(self.pairs))  # each bond's largest stretch so far, m (fix hlpm/damage)
+            self.dissipated = 0.0  # J: what the softening took, with the half kicks it changed
         self._index()
 
     def _index(self):
@@ -42,28 +49,78 @@ class BondForces:
             u[sel], fbond[sel] = bt.energy_fbond(r[sel])
         return u, fbond
 
-    def compute(self, x, f):
-        """Add bond forces (N) to f; return the bond energy (J)."""
+    def _soft(self, r, index):
+        """bond_style hlpm/softening's energy and fbond of the bonds index at lengths r, at their
+        current largest stretch h: compression at the undamaged stiffness 2K; tension along the
+        secant s(h) = 2K (h <= d0), 2K d0 (df - h) / (h (df - d0)) (d0 < h < df), 0 (h >= df)
+        (the plugin's arithmetic, term by term)."""
+        K, r0, d0, df, h = self.K[index], self.r0[index], self.d0[index], self.df[index], self.h[index]
+        dr = r - r0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.where(h <= d0, 2.0 * K, np.where(h >= df, 0.0, 2.0 * K * d0 * (df - h) / (h * (df - d0))))
+        rk = K * dr
+        tension = dr > 0.0
+        u = np.where(tension, 0.5 * s * dr * dr, rk * dr)
+        fbond = np.where(tension, -s * dr / r, -2.0 * rk / r)
+        return u, fbond
+
+    def _damage(self, x, r, v, half_dt):
+        """Raise each bond's largest stretch to its stretch now where it passes both (and d0);
+        what the softening takes from KE + PE goes to ``dissipated``: U(h_old) - U(h_new) at x, plus
+        half_dt x the power on the half-step velocities v of the force it no longer gives (the
+        removals' count, fix hlpm/break's, for a force that changes instead of going)."""
+        dr = r - self.r0
+        grow = np.flatnonzero((dr > self.h) & (dr > self.d0))
+        if grow.size == 0:
+            return
+        u_old, f_old = self._soft(r[grow], grow)
+        self.h[grow] = dr[grow]
+        u_new, f_new = self._soft(r[grow], grow)
+        taken = u_old - u_new
+        if v is not None:
+            d = x[self.i[grow]] - x[self.j[grow]]
+            dv = v[self.i[grow]] - v[self.j[grow]]
+            dot = d[:, 0] * dv[:, 0] + d[:, 1] * dv[:, 1] + d[:, 2] * dv[:, 2]
+            taken = taken + half_dt * (f_old - f_new) * dot
+        self.dissipated += float(np.sum(taken))
+
+    def n_damaged(self):
+        """Bonds past their peak stretch (fix hlpm/damage's [2])."""
+        return int(np.count_nonzero(self.h > self.d0)) if self.softening else 0
+
+    def compute(self, x, f, v=None, half_dt=0.0):
+        """Add bond forces (N) to f; return the bond energy (J).  Softening bonds first take the
+        stretch now into their history (v: the half-step velocities, as LAMMPS' force pass sees
+        them; half_dt = dt / 2)."""
         d = x[self.i] - x[self.j]
         dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
         r = np.sqrt(dx * dx + dy * dy + dz * dz)
-        u, fbond = self._law(r, self.btype, self.K, self.r0)
+        if self.softening:
+            self._damage(x, r, v, half_dt)
+            u, fbond = self._soft(r, slice(None))
+        else:
+            u, fbond = self._law(r, self.btype, self.K, self.r0)
         for a in range(3):
             w = d[:, a] * fbond
             f[:, a] += scatter_add(self.n, self.both, np.concatenate([w, -w]))
         return float(np.sum(u))
 
+    def _of(self, r, index):
+        if self.softening:
+            return self._soft(r, index)
+        return self._law(r, self.btype[index], self.K[index], self.r0[index])
+
     def energy_of(self, x, index):
         """Energies (J) of the bonds ``index`` at positions x."""
         d = x[self.i[index]] - x[self.j[index]]
         r = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
-        return self._law(r, self.btype[index], self.K[index], self.r0[index])[0]
+        return self._of(r, index)[0]
 
     def power_of(self, x, v, index):
         """Power (W) of the forces of the bonds ``index`` at x on particles moving at v."""
         d = x[self.i[index]] - x[self.j[index]]
         r = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
-        fbond = self._law(r, self.btype[index], self.K[index], self.r0[index])[1]
+        fbond = self._of(r, index)[1]
         return float(np.sum(fbond * np.sum(d * (v[self.i[index]] - v[self.j[index]]), axis=1)))
 
     def rsq(self, x):
@@ -78,6 +135,8 @@ class BondForces:
         keep[index] = False
         self.pairs, self.btype = self.pairs[keep], self.btype[keep]
         self.K, self.r0 = self.K[keep], self.r0[keep]
+        if self.softening:
+            self.d0, self.df, self.h = self.d0[keep], self.df[keep], self.h[keep]
         self._index()
         return keep
 
@@ -259,6 +318,7 @@ class ForceField:
             from .thermal import ThermalBonds
 
             self.thermal = ThermalBonds(self.bonds, model.thermal)
+        self.half_dt = 0.5 * getattr(model, "dt", 0.0)  # (softening bonds' half kicks; a bare Structure has no dt)
         self.released = 0.0  # J: energy the broken bonds and their angles held when they broke
         self.n_crushed = 0  # bonds broken in compression so far
 
@@ -266,7 +326,7 @@ class ForceField:
         """Forces (N) and potential energy (J) at positions x; v (the half-step velocities, as
         LAMMPS' force pass sees them) only matters for a no-slip impactor."""
         f = np.zeros((self.n, 3))
-        pe = self.bonds.compute(x, f)
+        pe = self.bonds.compute(x, f, v, self.half_dt)
         pe += self.angles.compute(x, f)
         if self.contact is not None:
             pe += self.contact.compute(x, f)

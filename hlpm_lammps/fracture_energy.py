@@ -21,11 +21,14 @@ import math
 from .errors import CaseError
 
 HARMONIC_LAWS = ("alpha", "alpha_beta", "alpha_cross", "two_layer")  # laws whose bonds are harmonic springs
-FAILURE_MODES = ("strength", "brittle")
+FAILURE_MODES = ("strength", "brittle", "softening")
 # Past 20 % stretch a harmonic bond no longer stands for the material's small-strain elasticity:
 # the lattice's tangent stiffness and its Poisson's ratio drift by several percent as its bonds
 # turn, so the energy a crack releases is no longer the G(eps) that set eps_c.
 EPS_C_MAX = 0.2
+# A softening bond's tail past twice its rest length would span more than the neighbour shells the
+# deck's communication cut-off is sized for, and stands for no material's separation law.
+EPS_F_MAX = 1.0
 ANGLES_PER_CUT_BOND = 3  # triangular: each cut bond takes 3 of the 60-degree angles with it (interior)
 
 
@@ -69,6 +72,45 @@ def material_G_c(material, lattice):
     return material.K_Ic ** 2 / e_eff
 
 
+def softening_strains(material, lattice, interaction, law):
+    """(eps_0, eps_f) of the softening mode: a bond's force rises as k dr to the peak at eps_0 =
+    the material's failure strain (sigma_ts / E), then falls linearly to zero at eps_f, so that a
+    broken bond has dissipated (1/2) k (s r0)^2 eps_0 eps_f and a straight crack C eps_0 eps_f =
+    G_c per unit area: eps_f = G_c / (C eps_0). CaseError when something is missing, when eps_f
+    would not exceed eps_0 (r0 too coarse: the bonds' elastic energy at the peak alone passes
+    G_c) or passes EPS_F_MAX."""
+    eps0 = material.failure_strain
+    g_c = material_G_c(material, lattice)
+    if eps0 is None or g_c is None:
+        raise CaseError("interaction.failure = 'softening' needs the peak strain (material.sigma_ts or eps_max) and the "
+                        "fracture energy (material.G_c or K_Ic)")
+    c = energy_coefficient(law, lattice)
+    if c is None:
+        raise CaseError(f"interaction.failure = 'softening' needs a law of harmonic bonds ({', '.join(HARMONIC_LAWS)}); "
+                        f"law = {law.name!r} is not one")
+    eps_f = g_c / (c * eps0)
+    if eps_f <= eps0:
+        r0_ok = lattice.r0 * eps_f / eps0
+        raise CaseError(f"interaction.failure = 'softening': at r0 = {lattice.r0:g} m the bonds hold {c * eps0 * eps0:.3g} "
+                        f"J/m^2 at their peak strain {eps0:.3g} already, above G_c = {g_c:g} J/m^2, so no softening branch "
+                        f"is left to dissipate (refine to r0 < {r0_ok:.3g} m, or use failure = 'brittle')")
+    if eps_f > EPS_F_MAX:
+        r0_ok = lattice.r0 * eps_f / EPS_F_MAX
+        raise CaseError(f"interaction.failure = 'softening': G_c = {g_c:g} J/m^2 at r0 = {lattice.r0:g} m needs the bonds to "
+                        f"soften to zero force at a strain of {eps_f:.3g}, above {EPS_F_MAX:g} (a bond's tail past twice "
+                        f"its rest length: use r0 >= {r0_ok:.3g} m)")
+    return eps0, eps_f
+
+
+def soften(law, eps0, eps_f):
+    """The law with every bond type softening (bond_style hlpm/softening): its peak stretch
+    s r0 eps_0 and zero-force stretch s r0 eps_f (m); its break distance s r0 (1 + eps_f) stays."""
+    import dataclasses
+
+    types = tuple(dataclasses.replace(bt, softening=(bt.r0 * eps0, bt.r0 * eps_f)) for bt in law.bond_types)
+    return dataclasses.replace(law, bond_types=types)
+
+
 def failure_strain(material, lattice, interaction, law):
     """The bonds' tensile failure strain for interaction.failure (None when nothing breaks).
 
@@ -79,6 +121,8 @@ def failure_strain(material, lattice, interaction, law):
         return None
     if interaction.failure == "strength":
         return material.failure_strain
+    if interaction.failure == "softening":
+        return softening_strains(material, lattice, interaction, law)[1]
     g_c = material_G_c(material, lattice)
     if g_c is None:
         raise CaseError("interaction.failure = 'brittle' needs material.G_c (J/m^2) or material.K_Ic (Pa m^0.5)")
@@ -97,14 +141,17 @@ def failure_strain(material, lattice, interaction, law):
 
 
 def info(material, lattice, interaction, law, eps):
-    """model.json's ``failure``: the mode, the failure strain, the material's G_c (if given) and
-    the lattice's own fracture energy G(eps) = C eps^2 (J/m^2; None for laws other than harmonic)."""
+    """model.json's ``failure``: the mode, the failure strain (softening: where the force ends) and
+    the peak strain, the material's G_c (if given) and the lattice's own fracture energy (J/m^2;
+    None for laws other than harmonic): C eps^2, or C eps_0 eps_f for softening bonds."""
     c = energy_coefficient(law, lattice)
-    return {"mode": interaction.failure if interaction.breaking else "none", "eps_failure": eps,
+    mode = interaction.failure if interaction.breaking else "none"
+    peak = material.failure_strain if mode == "softening" else eps  # (softening: eps is where the force ends)
+    return {"mode": mode, "eps_failure": eps, "eps_peak": peak,
             "G_c_J_m2": material_G_c(material, lattice),
-            "G_lattice_J_m2": None if c is None or eps is None else c * eps * eps,
+            "G_lattice_J_m2": None if c is None or eps is None else c * peak * eps,
             "energy_coefficient_J_m2": c,
-            "E_eps_failure_Pa": None if eps is None else material.E * eps}  # the continuum's stress scale at that strain
+            "E_eps_peak_Pa": None if peak is None else material.E * peak}  # the continuum's stress scale at the peak
 
 
 def case_failure_strain(case):

@@ -115,8 +115,52 @@ def inside(body, points):
     return m
 
 
-def body_sites(kind, r0, body):
-    pts = sites(kind, r0, body.size, body.fill) + np.asarray(body.origin)
+def turned_sites(r0, size, degrees):
+    """Triangular sites filling the box [0, size] (m) of a lattice turned by ``degrees`` about z
+    around the box's lower corner, which is a site: the lattice's rows run at that angle to x.
+    The sites of the unturned lattice that cover the box turned back are generated (rows of
+    index j, any sign, odd rows shifted by r0/2), turned, and kept inside the box (with the same
+    round-off tolerance as the faces of an unturned box)."""
+    lx, ly, _ = size
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    corners = np.array([[0.0, 0.0], [lx, 0.0], [0.0, ly], [lx, ly]])
+    back = corners @ np.array([[c, -s], [s, c]])  # each corner in the lattice's own axes (R^T p)
+    dy = SQRT3 / 2.0 * r0
+    j = np.arange(math.floor(back[:, 1].min() / dy) - 1, math.ceil(back[:, 1].max() / dy) + 2)
+    i = np.arange(math.floor(back[:, 0].min() / r0) - 1, math.ceil(back[:, 0].max() / r0) + 2)
+    jj, ii = np.meshgrid(j, i, indexing="ij")
+    u = ii * r0 + (jj % 2) * 0.5 * r0
+    v = jj * dy
+    x, y = c * u - s * v, s * u + c * v
+    tol = _TOL * max(lx, ly)
+    keep = (x >= -tol) & (x <= lx + tol) & (y >= -tol) & (y <= ly + tol)
+    return np.column_stack([x[keep], y[keep], np.zeros(int(keep.sum()))])
+
+
+def without_hanging(points, pairs, btype):
+    """(points, pairs, btype) less the sites with fewer than two nearest-neighbour bonds, again
+    until none is left: in the plane such a site has no stiffness across its one bond (a pendulum
+    with no rest position in statics). Where a turned lattice meets a box's corner it leaves some."""
+    keep = np.ones(len(points), bool)
+    while True:
+        live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
+        degree = np.bincount(pairs[live & (btype == 0)].ravel(), minlength=len(points))
+        hanging = keep & (degree < 2)
+        if not hanging.any():
+            break
+        keep &= ~hanging
+    live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
+    new = np.cumsum(keep) - 1
+    return points[keep], new[pairs[live]], btype[live]
+
+
+def body_sites(kind, r0, body, orientation=0.0):
+    """The body's sites: the lattice filling its box, turned by ``orientation`` degrees about z
+    (triangular; 0: rows along x), less its holes and notches."""
+    if orientation:
+        pts = turned_sites(r0, body.size, orientation) + np.asarray(body.origin)
+    else:
+        pts = sites(kind, r0, body.size, body.fill) + np.asarray(body.origin)
     return pts[inside(body, pts)]
 
 
@@ -156,7 +200,7 @@ def crossing(points, pairs, segments):
     return cut
 
 
-def angles_60(points, pairs):
+def angles_60(points, pairs, orientation=0.0):
     """Angle triplets (a, centre, b) between adjacent bonds 60 degrees apart (triangular lattice).
 
     Every centre gets one angle for each pair of its bonds whose directions are consecutive
@@ -169,7 +213,8 @@ def angles_60(points, pairs):
     centre = np.concatenate([pairs[:, 0], pairs[:, 1]])
     other = np.concatenate([pairs[:, 1], pairs[:, 0]])
     d = points[other] - points[centre]
-    sector = np.rint(np.arctan2(d[:, 1], d[:, 0]) / (np.pi / 3)).astype(np.int64) % 6
+    turn = math.radians(orientation)  # (the lattice's own directions: turned by orientation)
+    sector = np.rint((np.arctan2(d[:, 1], d[:, 0]) - turn) / (np.pi / 3)).astype(np.int64) % 6
     table = np.full((n, 6), -1, np.int64)
     table[centre, sector] = other
     c, a = np.nonzero(table >= 0)

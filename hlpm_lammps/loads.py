@@ -78,6 +78,13 @@ def face_cell_area(kind, lattice, face):
     return r0 * r0
 
 
+def face_area(points, axis, lattice):
+    """The area (m^2) of the face normal to ``axis`` of the box the points span (2D: its length
+    times the thickness): the body's face, for the points of the body."""
+    other = 1 - axis
+    return float(np.ptp(points[:, other])) * lattice.thickness
+
+
 def resolve_loads(case, points, body=None):
     """Loads on particles; a load with ``body`` selects within that body (faces of its own box)."""
     loads = []
@@ -98,7 +105,10 @@ def resolve_loads(case, points, body=None):
         if spec.kind == "traction":
             axis, side = FACE_AXIS[spec.where]
             f = np.zeros((idx.size, 3))
-            f[:, axis] = -side * spec.stress * face_cell_area(case.lattice.kind, case.lattice, spec.where)
+            share = face_cell_area(case.lattice.kind, case.lattice, spec.where)
+            if case.lattice.orientation:  # a turned lattice's face layer is irregular: the face's area shared equally
+                share = face_area(points if not spec.body else points[members], axis, case.lattice) / idx.size
+            f[:, axis] = -side * spec.stress * share
             loads.append(Load("traction", spec.name, idx, force=f, where=spec.where))
         elif spec.kind == "fixed":
             loads.append(Load("fixed", spec.name, idx, velocity=np.zeros(3), dofs=spec.dofs, where=spec.where))

@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 from . import lattice as lat
 from . import potentials
 from .errors import CaseError
-from .fracture_energy import case_failure_strain
+from .fracture_energy import case_failure_strain, soften
 from .laws import make_law
 from .loads import resolve_loads, resolve_probes
 from .rigid import ContactLaw, Impactor, deflection_probe, make_impactor, make_supports, no_slip_limit, with_rigid_stiffness
@@ -120,6 +120,11 @@ class Model(Structure):
         """Whether any bond type breaks in compression (fix hlpm/break's compress)."""
         return any(bt.r_compress is not None for bt in self.bond_types)
 
+    @property
+    def softening(self):
+        """Whether the bonds soften past their peak (bond_style hlpm/softening, fix hlpm/damage)."""
+        return any(bt.softening is not None for bt in self.bond_types)
+
 
 def _specimen(case, law):
     """Sites, bodies, bonds and 60-degree angles of every body of the case."""
@@ -128,15 +133,17 @@ def _specimen(case, law):
     offset = 0
     for b, bspec in enumerate(case.bodies):
         _holes_placed(bspec, b)
-        p = lat.body_sites(spec.kind, spec.r0, bspec)
+        p = lat.body_sites(spec.kind, spec.r0, bspec, spec.orientation)
         if len(p) == 0:
             raise CaseError(f"geometry.bodies.{b}: holds no lattice site (size {list(bspec.size)} m, r0 {spec.r0:g} m)")
         pr, ty = lat.bonds(spec.kind, spec.r0, p, law.shells)
         if bspec.cracks:  # pre-cracks: the bonds across them are never made (nor their angles)
             keep = ~lat.crossing(p, pr, bspec.cracks)
             pr, ty = pr[keep], ty[keep]
+        if spec.orientation:  # a turned lattice cut by the box leaves corner sites hanging by one bond
+            p, pr, ty = lat.without_hanging(p, pr, ty)
         if law.angle_type is not None:
-            angles.append(lat.angles_60(p, pr[ty == 0]) + offset)
+            angles.append(lat.angles_60(p, pr[ty == 0], spec.orientation) + offset)
         pts.append(p)
         body.append(np.full(len(p), b))
         pairs.append(pr + offset)
@@ -210,8 +217,10 @@ def _time_step(case, omega, mass, impactor):
 def build_model(case):
     """Build the complete :class:`Model` of a validated case (vectorised; ~seconds for 1e6 particles)."""
     material, spec, inter = case.material.material(), case.lattice, case.interaction
-    eps = case_failure_strain(case)  # strength: eps_max; brittle: from G_c and r0 (fracture_energy.py)
+    eps = case_failure_strain(case)  # strength: eps_max; brittle, softening: from G_c and r0 (fracture_energy.py)
     law = make_law(material, spec, inter, eps)
+    if inter.breaking and inter.failure == "softening":
+        law = soften(law, material.failure_strain, eps)
     mass = potentials.particle_mass(material, spec)
     positions, body, bonds, bond_type, angles = _specimen(case, law)
     angle_type, angle_types = _angle_types(law, angles)

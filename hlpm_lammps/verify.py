@@ -41,7 +41,7 @@ import numpy as np
 
 from .analysis.bonds import broken_bond_log
 from .errors import CaseError
-from .io.dump import iter_dump
+from .io.dump import iter_dump, read_series
 
 # max |u_a - u_b| over the specimen / the largest |u| of the run (the engines agree to round-off;
 # a real difference, a changed force or a different break, is orders of magnitude above)
@@ -51,6 +51,9 @@ FORCE_LIMIT = 1e-9
 # thermal runs: max |T_a - T_b| / the largest temperature rise, up to the horizon (the same
 # forward-Euler sums in another order)
 TEMPERATURE_LIMIT = 1e-10
+# softening bonds: max |D_a - D_b| / the larger D, up to the horizon (the same per-bond drops summed
+# in another order, on positions that agree to DISPLACEMENT_LIMIT)
+DISSIPATION_LIMIT = 1e-6
 TWIN_DISPLACEMENT = 1e-12  # the round-off twin's initial random displacement, in r0
 CHAOS_FACTOR = 100.0  # past the horizon: engines' difference <= this x the twin's (each >= the limit)
 BODY_BONDS = 0.5  # the bonded body: particles with fracture density <= this in both runs
@@ -150,6 +153,7 @@ def compare_rundirs(dirs):
         out["temperature_diff_rel"] = float(before.max()) if before.size else 0.0
         out["temperature_limit"] = TEMPERATURE_LIMIT
         temperatures_agree = out["temperature_diff_rel"] <= TEMPERATURE_LIMIT
+    damage_agrees = _damage(a, b, upto, out)
     chaotic = horizon is None
     if len(labels) > 2:
         t_steps, t_whole, _ = frame_differences(frames_b, _frames(dirs[labels[2]], n))
@@ -162,8 +166,24 @@ def compare_rundirs(dirs):
             out["chaos_ratio_max"] = float(ratio.max())
             chaotic = bool(ratio.max() <= CHAOS_FACTOR)
     out["chaos_factor"] = CHAOS_FACTOR
-    out["ok"] = bool(out["breaks_identical_to_horizon"] and chaotic and temperatures_agree)
+    out["ok"] = bool(out["breaks_identical_to_horizon"] and chaotic and temperatures_agree and damage_agrees)
     return out
+
+
+def _damage(a, b, upto, out):
+    """Softening bonds: up to the horizon, the same number of damaged bonds at every series row,
+    and the energy dissipated within DISSIPATION_LIMIT of the larger (relative); recorded in out."""
+    sa, sb = read_series(Path(a) / "series.dat"), read_series(Path(b) / "series.dat")
+    if "f_damage[1]" not in sa or "f_damage[1]" not in sb:
+        return True
+    rows = (sa["TimeStep"] <= upto) & np.isin(sa["TimeStep"], sb["TimeStep"])
+    mine = np.isin(sb["TimeStep"], sa["TimeStep"][rows])
+    da, db = sa["f_damage[1]"][rows], sb["f_damage[1]"][mine]
+    scale = max(float(np.max(np.abs(da), initial=0.0)), float(np.max(np.abs(db), initial=0.0)), 1e-300)
+    out["damaged_identical_to_horizon"] = bool(np.array_equal(sa["f_damage[2]"][rows], sb["f_damage[2]"][mine]))
+    out["dissipated_diff_rel"] = float(np.max(np.abs(da - db), initial=0.0) / scale)
+    out["dissipation_limit"] = DISSIPATION_LIMIT
+    return out["damaged_identical_to_horizon"] and out["dissipated_diff_rel"] <= DISSIPATION_LIMIT
 
 
 def check_ranks(ranks, force=False):

@@ -26,7 +26,8 @@ def old_case(name, *overrides):
 
 
 ADDED_SINCE = {("outputs", "dump_digits"): 17, ("outputs", "bond_dump"): True, ("interaction", "angle_form"): "harmonic",
-               ("outputs", "checkpoint_every"): 0, ("interaction", "failure"): "strength"}  # fields added after 1985bf0, and their defaults
+               ("outputs", "checkpoint_every"): 0, ("interaction", "failure"): "strength",
+               ("lattice", "orientation"): 0.0}  # fields added after 1985bf0, and their defaults
 BODY_ADDED_SINCE = {"cracks": []}  # each body's
 
 

@@ -169,3 +169,23 @@ def test_report_draws_what_each_run_supports(tmp_path):
                 "elastic": {"energy.png"}}[key]
         assert names == want, key
         assert not (tmp_path / key / "load_time.png").exists()  # the run directory is left as it was
+
+
+def test_crack_directions_of_a_synthetic_log():
+    """Two cracks of broken bonds along lines at 30 and 120 degrees: their mean directions, the
+    larger first; a crack of fewer than 10 broken bonds has none."""
+    import numpy as np
+
+    from hlpm_lammps.analysis.cracks import crack_directions
+
+    r0 = 1e-3
+    pts, log = [], []
+    for start, deg, n in (((0.0, 0.0), 30.0, 40), ((0.1, 0.0), 120.0, 25), ((0.2, 0.2), 0.0, 5)):
+        u = np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg)), 0.0])
+        for k in range(n):
+            mid = np.array([*start, 0.0]) + k * r0 * u
+            off = 0.5 * r0 * np.array([-u[1], u[0], 0.0])  # the bond across the crack line
+            pts += [mid - off, mid + off]
+            log.append([k, len(pts) - 1, len(pts)])
+    dirs = crack_directions(np.array(log), np.array(pts), r0)
+    assert len(dirs) == 2 and abs(dirs[0] - 30.0) < 1e-9 and abs(dirs[1] - 120.0) < 1e-9

@@ -154,6 +154,33 @@ def _junction(pred, a, b):
     return b
 
 
+DIRECTION_MIN_BONDS = 10  # a crack of fewer broken bonds has no direction worth reporting
+DIRECTIONS_MAX = 10  # the largest cracks' directions are reported, at most this many
+
+
+def crack_directions(log, x0, r0):
+    """Each crack's mean direction, degrees in [0, 180) from +x (in the x-y plane), largest crack
+    first: the principal axis of its broken bonds' midpoints (at the initial positions), for the
+    cracks (connected sets, as in crack_tips) of at least DIRECTION_MIN_BONDS broken bonds."""
+    from scipy.sparse.csgraph import connected_components
+
+    if len(log) < DIRECTION_MIN_BONDS:
+        return []
+    points = 0.5 * (x0[log[:, 1] - 1] + x0[log[:, 2] - 1])
+    _, label = connected_components(_graph(points, r0), directed=False)
+    sizes = np.bincount(label)
+    out = []
+    for c in np.argsort(-sizes, kind="stable")[:DIRECTIONS_MAX]:
+        if sizes[c] < DIRECTION_MIN_BONDS:
+            break
+        p = points[label == c, :2]
+        p = p - p.mean(axis=0)
+        w, v = np.linalg.eigh(p.T @ p)
+        axis = v[:, np.argmax(w)]
+        out.append(float(np.degrees(np.arctan2(axis[1], axis[0])) % 180.0))
+    return out
+
+
 def crack_tips(log, x0, dt, r0, c_l, c_r):
     """:class:`CrackTips` of a broken-bond log ((k, 3) step, id1, id2) at initial positions x0."""
     empty = CrackTips([], np.zeros((0, 3)), np.zeros((0, 4)), np.zeros(0), np.zeros(0), 0.0)

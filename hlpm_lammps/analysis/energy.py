@@ -10,7 +10,10 @@ bond holds at r_break, type by type (model.json break_energy_J), per broken bond
 of the loads: tractions through the ``fix addforce`` energy (-sum x.F, relative to its initial
 value), prescribed velocities through the constraint force (minus the internal force on the
 group, whose sum ``fix setforce`` reports) times the velocity, summed by the trapezoid rule over
-every step by the engine (series column v_work<i>).  relative_drift is (E_final - E_initial) / max over the run of (KE + PE).
+every step by the engine (series column v_work<i>).  Softening bonds add D(t), what their
+softening took from KE + PE (series column f_damage[1], counted by both engines as R is: the energy
+the secant's fall takes at the stretch where it falls, plus the half kick it changes), so that
+E = KE + PE + R + D - W.  relative_drift is (E_final - E_initial) / max over the run of (KE + PE).
 """
 
 from dataclasses import dataclass
@@ -21,6 +24,9 @@ from .bonds import broken_by_type
 
 EXACT = "exact: energy at removal plus the half kick it no longer gives (both engines)"
 DEFINITION = "KE + PE + energy released by breaks - work of the loads; drift relative to max(KE + PE)"
+DEFINITION_SOFTENING = ("KE + PE + energy released by breaks + energy dissipated by softening - work of the loads; "
+                        "drift relative to max(KE + PE)")
+DISSIPATED = "f_damage[1]"  # io/columns.py DAMAGE
 
 
 @dataclass(frozen=True)
@@ -33,6 +39,7 @@ class Balance:
     released: np.ndarray  # R, the energy held by the bonds (and angles) removed so far
     released_method: str
     total: np.ndarray  # E
+    dissipated: np.ndarray | None = None  # D, the softening bonds' dissipation so far (None: no softening)
 
     def summary(self):
         """summary.json's energy entry."""
@@ -44,8 +51,9 @@ class Balance:
             "relative_drift": float((e[-1] - e[0]) / scale) if scale > 0 else 0.0,
             "released_by_breaks_J": float(self.released[-1]),
             "released_method": self.released_method,
+            **({} if self.dissipated is None else {"dissipated_by_softening_J": float(self.dissipated[-1])}),
             "work_of_loads_J": float(self.work[-1]),
-            "definition": DEFINITION,
+            "definition": DEFINITION if self.dissipated is None else DEFINITION_SOFTENING,
         }
 
 
@@ -101,4 +109,7 @@ def energy_balance(rundir, series, info):
     ke, pe = series["c_ekin"], series["c_epot"]
     work = external_work(series, info)
     released, how = released_energy(rundir, series, info)
+    if DISSIPATED in series:
+        d = series[DISSIPATED]
+        return Balance(ke, pe, work, released, how, ke + pe + released + d - work, d)
     return Balance(ke, pe, work, released, how, ke + pe + released - work)

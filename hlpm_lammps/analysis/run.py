@@ -54,13 +54,15 @@ def _metrics(rundir, case, info, series, log, scan):
         metrics.update(spall(log, initial_positions(), info, out["spall_body"], out.get("spall_rear", "bottom"), info["dt_s"]))
     tips = None
     if "fracture" in wanted:
-        from .cracks import crack_tips, material_speeds
+        from .cracks import crack_directions, crack_tips, material_speeds
 
         c_l, _, c_r = material_speeds(case, info)
-        tips = crack_tips(log, initial_positions(), info["dt_s"], info["r0_m"], c_l, c_r)
+        x0 = initial_positions()
+        tips = crack_tips(log, x0, info["dt_s"], info["r0_m"], c_l, c_r)
         metrics["bonds_broken"] = int(len(log))
         metrics["crack_initiation_time_s"] = float(log[:, 0].min() * info["dt_s"]) if len(log) else None
         metrics.update(tips.metrics(c_r))
+        metrics["crack_directions_deg"] = crack_directions(log, x0, info["r0_m"])
     if info.get("thermal"):
         from .thermal import thermal_metrics
 
@@ -125,6 +127,11 @@ def analyse(rundir, engine=None, wall_s=None):
         "energy": balance.summary(),
         "metrics": metrics,
     }
+    if metrics.get("crack_length_m") and info["dimension"] == 2:
+        # what the cracks took per unit of their area: released by breaks, plus softening's dissipation
+        e = summary["energy"]
+        took = e["released_by_breaks_J"] + e.get("dissipated_by_softening_J", 0.0)
+        metrics["fracture_energy_J_m2"] = took / (metrics["crack_length_m"] * case["lattice"]["thickness"])
     summary["health"] = health(rundir, info, case, summary["energy"], scan, series, last_step=last_step)
     write_results(rundir / "results.h5", info, engine, series, balance, log, frame, tips)
     draw(rundir, rundir, summary, info, case, asked=True, series=series, frame=frame, tips=tips)

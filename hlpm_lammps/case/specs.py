@@ -73,6 +73,9 @@ class LatticeSpec(Spec):
     thickness: Num(None, "out-of-plane thickness h of a 2D lattice, m (required for triangular)", positive=True)
     area: Num(None, "cross-section of a 1D chain, m^2 (default r0^2)", positive=True)
     plane: Choice(("stress", "strain"), "stress", "2D lattice: plane stress or plane strain")
+    orientation: Num(0.0, "triangular: the lattice turned by this many degrees about z against the bodies' boxes, "
+                          "loads and supports (0: rows along x; a turned lattice has a site at each box's lower "
+                          "corner and fill does not apply)", lo=-360.0, hi=360.0)
 
     @classmethod
     def prepare(cls, data):
@@ -85,6 +88,9 @@ class LatticeSpec(Spec):
     def _thickness(self):
         if self.kind == "triangular" and self.thickness is None:
             fail("{loc}.thickness is required for a 2D lattice (out-of-plane thickness h, m)")
+        if self.orientation and self.kind != "triangular":
+            fail(f"{{loc}}.orientation = {self.orientation:g}: turns the triangular lattice only (lattice.kind = "
+                 f"'{self.kind}')")
         return self
 
     @property
@@ -116,9 +122,10 @@ class InteractionSpec(Spec):
                                 "table (force_table), quartic (LAMMPS bond_style quartic)")
     breaking: Flag(True, "bonds break past the material's failure strain")
     failure: Choice(FAILURE_MODES, "strength",
-                    "how a bond fails: strength (at eps_max = sigma_ts / E, whatever r0) or brittle (at the critical "
-                    "strain that makes a straight crack release material.G_c, which follows r0 as r0^-1/2; "
-                    "docs/physics.md#fracture-energy)")
+                    "how a bond fails: strength (at eps_max = sigma_ts / E, whatever r0), brittle (at the critical "
+                    "strain that makes a straight crack release material.G_c, which follows r0 as r0^-1/2) or "
+                    "softening (its force rises to the peak at sigma_ts / E, then falls linearly to zero so that a "
+                    "crack dissipates G_c; damage never heals; docs/physics.md#fracture-energy)")
     break_every: Int(1, "look for broken bonds every this many steps", ge=1, le=STEPS_MAX, note="(steps)")
     k2_over_k1: Num(1.0 / 3.0, "two_layer: second- over nearest-neighbour stiffness (dimensionless)",
                     lo=0.0, hi=100.0)

@@ -32,6 +32,9 @@ class SeriesReporter:
                 "c_epot": state.pe, "v_ncomp": state.field.n_crushed,
                 RELEASED.name: state.field.released, EXTRA_RELEASED: state.field.released, **state.load_sums}
         vals["f_brk[2]"] = vals["v_nbroken"] = vals["v_nobreak"] = state.n_broken
+        bonds = state.field.bonds
+        if bonds.softening:
+            vals["f_damage[1]"], vals["f_damage[2]"] = bonds.dissipated, bonds.n_damaged()
         for i, (p0, total, p) in state.power.items():
             vals[f"v_work{i}"] = m.dt * (total - 0.5 * (p0 + p))
         th = state.field.thermal

@@ -156,10 +156,13 @@ def series_columns(model):
              Column("c_epot", "energy", "potential energy"), broken_column(model)]
             + load_columns(model) + probe_columns(model) + impactor_columns(model)
             + ([Column("v_ncomp", "count", "bonds broken in compression")] if model.compressive_failure else [])
-            + ([RELEASED] if counts_released(model) else []) + thermal_columns(model) + health_columns(model))
+            + ([RELEASED] if counts_released(model) else []) + (list(DAMAGE) if model.softening else [])
+            + thermal_columns(model) + health_columns(model))
 
 
 RELEASED = Column("v_released", "energy", "energy the removals took from KE + PE so far (exact, both engines)")
+DAMAGE = (Column("f_damage[1]", "energy", "energy the softening bonds dissipated so far (exact, both engines)"),
+          Column("f_damage[2]", "count", "bonds past their peak stretch, not yet broken"))
 
 
 def counts_released(model):

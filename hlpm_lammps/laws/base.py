@@ -22,6 +22,7 @@ class BondType:
     table: object = None  # tables.BondTable for tabulated laws (bond_style table), else harmonic
     r_compress: float | None = None  # m, None: no compressive failure
     quartic: tuple | None = None  # bond_style quartic (K J/m^4, B1 m, B2 m, Rc m, U0 J): breaks itself at Rc
+    softening: tuple | None = None  # (d0, df) m: the peak and zero-force stretch of bond_style hlpm/softening
 
     def energy_fbond(self, r):
         """(energy J, fbond = F / r N/m, > 0 repulsive) of bonds of this type at lengths r (m),
@@ -135,7 +136,16 @@ class Law:
 
     def bond_lines(self, units):
         """``bond_style`` and ``bond_coeff`` lines (harmonic: K = k / 2, r0): the plugin's
-        hlpm/harmonic, LAMMPS' harmonic with fix hlpm/break's stretch check in its force pass."""
+        hlpm/harmonic, LAMMPS' harmonic with fix hlpm/break's stretch check in its force pass;
+        softening bonds: hlpm/softening (K, r0, the peak stretch d0, the zero-force stretch df) and
+        the fix hlpm/damage that keeps each bond's largest stretch and the energy dissipated."""
+        if any(bt.softening is not None for bt in self.bond_types):
+            length = lambda v: deck_number(v, 'length', units)  # noqa: E731
+            return (["bond_style      hlpm/softening"]
+                    + [f"bond_coeff      {t + 1} {deck_number(bt.k / 2.0, 'stiffness', units)} {length(bt.r0)} "
+                       f"{length(bt.softening[0])} {length(bt.softening[1])}" for t, bt in enumerate(self.bond_types)]
+                    + ["fix             damage all hlpm/damage  # each bond's largest stretch; [1] energy dissipated, "
+                       "[2] bonds past their peak"])
         return ["bond_style      hlpm/harmonic"] + [
             f"bond_coeff      {t + 1} {deck_number(bt.k / 2.0, 'stiffness', units)} {deck_number(bt.r0, 'length', units)}"
             for t, bt in enumerate(self.bond_types)]
