@@ -19,7 +19,8 @@ Issue 22 changed two things on purpose, which are reported and not counted as di
 series.dat whose last step is no multiple of outputs.series_every gains that step's row after
 d854188's rows (and the summary's energy balance, bonds_broken and the metrics read from the rows
 take it in), and the interpenetration check's value and bound, and the energy check's value (its
-absolute value now), are oriented as every other check's.
+absolute value now), are oriented as every other check's. Issue 23 fits the crack-tip speed over 16
+r0 of travel instead of 8 r0; the three tip-speed metrics are reported apart too.
 
 Prints a line per case and file, exits 1 when anything differs, and ends with one JSON object
 {"cases": n, "same": n, "differ": ["case/file", ...], "roundoff": [...]}. Run it with the python
@@ -54,7 +55,9 @@ def without_t(data):
 # what issue 22 redefined on purpose: the interpenetration check's value and bound (oriented as
 # every other check's, value <= bound); and, where the last step is no multiple of series_every,
 # series.dat's row at the last step (appended after d854188's rows) and the values read there
-REDEFINED = ("health.checks.interpenetration.value", "health.checks.interpenetration.bound")
+REDEFINED = ("health.checks.interpenetration.value", "health.checks.interpenetration.bound",
+             # issue 23: the tip speed fitted over 16 r0 of travel (9 samples), not 8 r0
+             "metrics.max_crack_tip_speed_m_s", "metrics.crack_tip_speed_window_s", "metrics.max_tip_speed_over_rayleigh")
 ABS = "health.checks.energy_balance.value"  # now abs(relative drift), as value <= bound reads
 AT_LAST_ROW = ("energy.", "health.checks.energy_balance.value", "bonds_broken", "metrics.")  # (metrics: from the rows)
 
@@ -126,7 +129,7 @@ def compare(name, rundir, want):
     meant = [k for k in rec if (k in REDEFINED or (extra_row and k.startswith(AT_LAST_ROW))) and got[k] != rec[k]]
     meant += [k for k in rec if k == ABS and k not in meant and isinstance(got[k], float) and got[k] == abs(rec[k]) != rec[k]]
     if meant:
-        print(f"{name} summary.json: redefined by issue 22, not compared: "
+        print(f"{name} summary.json: redefined by issues 22 and 23, not compared: "
               + "; ".join(f"{k}: {got[k]!r} vs {rec[k]!r}" for k in meant))
     rec = {k: v for k, v in rec.items() if k not in meant}
     keys = [k for k in rec if got[k] != rec[k]]

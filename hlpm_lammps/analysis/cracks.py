@@ -10,10 +10,11 @@ Tips are linked from sample to sample into tracks, one per branch: each tip cont
 nearest track tip of the previous sample in the same crack that it can have reached (at most
 c_L x the interval plus TIP_RADIUS r0 away), and a tip that continues none starts a track.  A
 track that starts in a crack that already had one is a branch; it counts as a branching event
-when it lasts FIT samples, at the broken bond where its path from the crack's first break parts
+when it lasts BRANCH_SAMPLES samples, at the broken bond where its path from the crack's first break parts
 from its parent's (that bond's break time and midpoint).  A track's tip
 velocity is the least-squares slope of its positions over FIT consecutive samples (a window of
-(FIT - 1) samples, stated in the metrics), the speed its norm, at the window's centre time.  The
+(FIT - 1) samples, 16 r0 of travel at c_R, stated in the metrics), the speed its norm, at the
+window's centre time.  The
 crack length is, per crack, the longest shortest path between two of its broken bonds, summed
 over the cracks (side branches off that path not counted).
 
@@ -29,7 +30,13 @@ import numpy as np
 LINK = 1.5  # r0: broken-bond midpoints closer than this belong to one crack
 SAMPLE_R0 = 2.0  # r0 a tip at the Rayleigh speed advances per sample
 TIP_RADIUS = 3.0  # r0: a tip is the farthest broken bond along the crack within this radius
-FIT = 5  # samples per speed fit (and the samples a branch must last to count)
+BRANCH_SAMPLES = 5  # samples a branch must last to count as a branching event
+# samples per speed fit: a window of (FIT - 1) x SAMPLE_R0 = 16 r0 of travel at c_R.  A tip that
+# links a bond broken up to LINK r0 ahead of it (damage nucleating ahead of the tip) jumps by up
+# to 1.5 r0 in one sample; over 16 r0 that moves the fitted speed by under 10 %, where 8 r0 (5
+# samples) let such jumps read as 1.15 c_R on poisson_fracture_0443, whose lattice's own c_R is the
+# material's (its calibrated E and nu give 940.8 m/s against 940.9)
+FIT = 9
 
 
 def rayleigh_speed(E, nu, rho, plane_stress):
@@ -226,7 +233,8 @@ def crack_tips(log, x0, dt, r0, c_l, c_r):
                 mine.append(k)
             now[first] = mine
         live = now
-    branching = [(steps[tr.junction] * dt, *points[tr.junction]) for tr in tracks if tr.parent is not None and len(tr.times) >= FIT]
+    branching = [(steps[tr.junction] * dt, *points[tr.junction]) for tr in tracks
+                 if tr.parent is not None and len(tr.times) >= BRANCH_SAMPLES]
     return CrackTips(tracks, np.array(_tip_speeds(tracks)).reshape(-1, 3), np.array(branching).reshape(-1, 4),
                      samples * dt, np.array(lengths), (FIT - 1) * every * dt)
 
