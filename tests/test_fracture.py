@@ -83,6 +83,30 @@ def test_tip_speed_of_a_straight_synthetic_crack():
     assert m["max_tip_speed_over_rayleigh"] == pytest.approx(0.5, rel=0.02)
 
 
+def test_damage_ahead_of_the_tip_does_not_read_as_speed():
+    """A crack at 0.9 c_R whose tip links, every 6 r0, a bond broken 1.5 r0 ahead of it a little
+    early (damage nucleating ahead, the link distance): the fitted speed stays within 10 % of 0.9
+    c_R, below c_R; over an 8 r0 window (the 5-sample fit of before) the same jumps read above c_R."""
+    from hlpm_lammps.analysis import cracks
+
+    v = 0.9 * C_R
+    xs = np.arange(0, 80 * R0, 0.5 * R0)
+    times = xs / v + 1e-6
+    ahead = (np.arange(xs.size) % 12 == 11)  # every 6 r0 a bond breaks 1.5 r0 before the tip gets there
+    times[ahead] -= 1.5 * R0 / v
+    pts = np.column_stack([xs, 0 * xs, 0 * xs])
+    log, x0 = _synthetic(pts, times)
+    m = crack_tips(log, x0, DT, R0, C_L, C_R).metrics(C_R)
+    assert m["max_crack_tip_speed_m_s"] == pytest.approx(v, rel=0.10) and m["max_tip_speed_over_rayleigh"] < 1.0
+    old = cracks.FIT
+    try:
+        cracks.FIT = 5
+        short = crack_tips(log, x0, DT, R0, C_L, C_R).metrics(C_R)
+    finally:
+        cracks.FIT = old
+    assert short["max_tip_speed_over_rayleigh"] > 1.0  # (1.01 c_R: the jumps, not the tip)
+
+
 def test_branching_synthetic_crack():
     """A trunk of 20 r0 along x, then two branches at +-30 degrees for 20 r0 more, all at half the
     Rayleigh speed: two tracks (the trunk's tip runs on along one branch), one branching event at
