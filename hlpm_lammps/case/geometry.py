@@ -72,22 +72,20 @@ def _size(v):
     return pad3(size)
 
 
-def _notches(v):
-    if not isinstance(v, (list, tuple)):
-        fail("{loc}: must be a list of boxes [xlo, xhi, ylo, yhi] (m)")
-    for j, n in enumerate(v):
-        if not isinstance(n, (list, tuple)) or len(n) != 4 or not all(_is_number(x) for x in n):
-            fail(f"{{loc}}.{j}: must be a box [xlo, xhi, ylo, yhi] (m)")
-    return tuple(tuple(float(x) for x in n) for n in v)
+def _quads(one, many):
+    """The validator of a list of 4-number entries (m): notches' boxes, cracks' segments."""
+    def check(v):
+        if not isinstance(v, (list, tuple)):
+            fail(f"{{loc}}: must be a list of {many} (m)")
+        for j, n in enumerate(v):
+            if not isinstance(n, (list, tuple)) or len(n) != 4 or not all(_is_number(x) for x in n):
+                fail(f"{{loc}}.{j}: must be a {one} (m)")
+        return tuple(tuple(float(x) for x in n) for n in v)
+    return check
 
 
-def _cracks(v):
-    if not isinstance(v, (list, tuple)):
-        fail("{loc}: must be a list of segments [x1, y1, x2, y2] (m)")
-    for j, c in enumerate(v):
-        if not isinstance(c, (list, tuple)) or len(c) != 4 or not all(_is_number(x) for x in c):
-            fail(f"{{loc}}.{j}: must be a segment [x1, y1, x2, y2] (m)")
-    return tuple(tuple(float(x) for x in c) for c in v)
+_notches = _quads("box [xlo, xhi, ylo, yhi]", "boxes [xlo, xhi, ylo, yhi]")
+_cracks = _quads("segment [x1, y1, x2, y2]", "segments [x1, y1, x2, y2]")
 
 
 def segment_meets(lo, hi, seg):
