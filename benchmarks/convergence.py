@@ -4,33 +4,43 @@ The plate: single-edge-cracked epoxy in tension, 40 x 40 mm, 1 mm thick (plane s
 pre-crack of 12 mm (geometry.bodies.N.cracks, zero width, so its tip is the same at every r0) from
 the left edge at mid-height, top and bottom faces pulled apart at V per face (y only). The alpha law
 (nu = 1/3, the triangular lattice's own). E 3.26 GPa, rho 1100 kg/m^3 and sigma_ts 62.86 MPa are
-the epoxy of the shipped plate cases (docs/cases.md#epoxy-plate-with-holes). G_c = 200 J/m^2 is
-chosen once, in the middle of the 100-300 J/m^2 the issue gives for epoxy's measured G_Ic; the
-study is of convergence, so no published load is its target.
+the epoxy of the shipped plate cases (docs/cases.md#epoxy-plate-with-holes).
 
-Why it is quasi-static: at V = 0.1 m/s per face the plate's strain rate is 5 /s. The brittle
-mode's peak comes at about 6.6e-4 s into the pull (the strength mode's at r0 = 0.4 mm at 9.6e-4
-s). That is 15 round trips of a longitudinal wave across the plate (2 H / c = 4.4e-5 s at the
-lattice's c = 1826 m/s), and the velocity step's own stress wave is rho c V = 0.2 MPa, 2.5 % of
-the peak's nominal stress (8.4 MPa). The load is read as the top face's internal force
-(series.dat f_load0[2]), averaged over one round trip (2 H / c), which removes the remaining
-ringing. dt_safety is 0.35, so that the energy balance holds within its 1 % through the
-dynamic split that follows the peak (at 0.5 it drifted 1.1 %).
+G_c = 1000 J/m^2, chosen once, for the softening mode. A softening bond must still have a branch
+to soften along: the lattice's elastic energy at the peak, C eps_0^2, must stay below G_c. At
+r0 = 0.4 mm that is 420 J/m^2, so epoxy's own G_Ic (100-300 J/m^2, the issue's range) would
+need r0 below 0.19 mm. That is under its characteristic length E G_c / sigma_ts^2 = 0.17 mm,
+finer than this machine can sweep. With G_c = 1000 J/m^2 the characteristic length is 0.83 mm,
+so all three modes run on the same plate at r0 = 0.4, 0.2 and 0.1 mm. The study is of
+convergence, so no published load is its target.
 
-Each r0 is run in each failure mode: strength (eps_max = sigma_ts / E at every r0) and brittle
-(eps_c from G_c and r0). Two runs go at once, each serial. Per run it reports:
+Why it is quasi-static: at V = 0.2 m/s per face the plate's strain rate is 10 /s. The peaks come at
+2.3-7.3e-4 s into the pull. That is 5-17 round trips of a longitudinal wave across the plate (2 H /
+c = 4.4e-5 s at the lattice's c = 1826 m/s), and the velocity step's own stress wave is rho c V =
+0.4 MPa, 2-7 % of the peaks' nominal stress (5.8-18.7 MPa; the strength mode's at 0.1 mm is the
+least quasi-static, 5 round trips after the start). The load is read as the top face's internal
+force (series.dat f_load0[2]), averaged over one round trip (2 H / c), which removes the remaining
+ringing. dt_safety is 0.35, so that the energy balance holds within its 1 % through the dynamic
+split that follows the peak (at 0.5 it drifted 1.1 %).
+
+Each r0 is run in each failure mode:
+- strength: eps_max = sigma_ts / E at every r0;
+- brittle: eps_c from G_c and r0;
+- softening: the peak at sigma_ts / E, and the tail from G_c and r0.
+
+Two runs go at once, each serial. Per run it reports:
 
 - the peak load;
-- the energy the breaks released;
+- the energy the breaks released and, for softening, the energy the softening dissipated;
 - the crack's length along its track (the fracture metric's crack_length_m);
-- the measured fracture energy, G_meas = released / (crack length x thickness).
+- the measured fracture energy, G_meas = (released + dissipated) / (crack length x thickness).
 
 It ends with one JSON line: peak_spread_<mode> (largest over smallest peak across the r0 values,
-minus 1), G_ratio_<mode> (G_meas / G_c, the one furthest from 1), and the table's rows.
-peak_spread_softening and G_ratio_softening stay null until the softening mode exists.
+minus 1), G_ratio_<mode> (G_meas / G_c, the one furthest from 1; the strength mode's against
+the same G_c, for comparison), and the table's rows.
 
-    python benchmarks/convergence.py --quick    # r0 = 0.4 and 0.2 mm (about 3 minutes here)
-    python benchmarks/convergence.py            # and 0.1 mm (about 25 minutes)
+    python benchmarks/convergence.py --quick    # r0 = 0.4 and 0.2 mm (about 7 minutes here)
+    python benchmarks/convergence.py            # and 0.1 mm (about 30 minutes)
 """
 
 import argparse
@@ -45,13 +55,13 @@ from pathlib import Path
 import numpy as np
 
 BIN = Path(sys.executable).parent
-E, NU, RHO, SIGMA_TS, G_C = 3.26e9, 1.0 / 3.0, 1100.0, 62.86e6, 200.0
+E, NU, RHO, SIGMA_TS, G_C = 3.26e9, 1.0 / 3.0, 1100.0, 62.86e6, 1000.0
 W = H = 0.04  # m
 A = 0.012  # m, the pre-crack
 THICKNESS = 1.0e-3  # m
-V = 0.1  # m/s per face
-DURATION = 1.1e-3  # s: past the strength mode's peak at the coarsest r0 (~9e-4 s) and the split after it
-MODES = ("strength", "brittle")
+V = 0.2  # m/s per face
+DURATION = 1.2e-3  # s: past the latest peak (~9e-4 s) and the split after it
+MODES = ("strength", "brittle", "softening")
 DT_SAFETY = 0.35
 
 
@@ -96,14 +106,16 @@ def measure(out, r0, mode):
     smooth = np.convolve(f, np.ones(window) / window, mode="valid")
     peak = float(smooth.max())
     released = s["energy"]["released_by_breaks_J"]
+    dissipated = s["energy"].get("dissipated_by_softening_J", 0.0)
     length = s["metrics"]["crack_length_m"]
-    g_meas = released / (length * THICKNESS) if length else None
+    g_meas = (released + dissipated) / (length * THICKNESS) if length else None
     return {"mode": mode, "r0_mm": r0 * 1e3, "particles": s["n_particles"], "steps": s["n_steps"],
             "eps_failure": info["failure"]["eps_failure"], "G_lattice_J_m2": info["failure"]["G_lattice_J_m2"],
             "peak_load_N": peak, "peak_time_s": float(t[np.argmax(smooth) + window // 2]),
-            "raw_peak_N": float(f.max()), "released_J": released, "crack_length_mm": length * 1e3,
+            "raw_peak_N": float(f.max()), "released_J": released, "dissipated_J": dissipated, "crack_length_mm": length * 1e3,
             "bonds_broken": s["bonds_broken"], "G_meas_J_m2": g_meas,
             "G_ratio": None if g_meas is None else g_meas / G_C, "health_ok": s["health"]["ok"],
+            "crack_directions_deg": s["metrics"].get("crack_directions_deg"),
             "wall_s": s["wall_s"]}
 
 
@@ -136,7 +148,7 @@ def main():
               f"{r['peak_load_N']:.1f} | {r['peak_time_s']:.3g} | {r['crack_length_mm']:.1f} | {r['bonds_broken']} | "
               f"{r['G_meas_J_m2'] or float('nan'):.0f} | {r['G_ratio'] or float('nan'):.3f} | {r['health_ok']} | {r['wall_s']:.0f} |")
     out = {"r0_mm": [r * 1e3 for r in r0s], "lefm_peak_N": lefm_peak()}
-    for mode in MODES + ("softening",):
+    for mode in MODES:
         mine = [r for r in rows if r["mode"] == mode]
         peaks = [r["peak_load_N"] for r in mine]
         out[f"peak_spread_{mode}"] = max(peaks) / min(peaks) - 1 if peaks else None
