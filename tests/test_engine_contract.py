@@ -37,7 +37,7 @@ UNITS = {"m", "m/s", "s", "J", "N", "1"}
 SUMMARY_TYPES = {
     "case": str, "engine": str, "n_particles": int, "n_bonds": int, "n_angles": int, "n_steps": int,
     "dt_s": float, "dt_stable_s": float, "wall_s": float, "bonds_broken": int, "energy": dict, "metrics": dict,
-    "health": dict, "complete": bool, "last_step": int, "n_steps_planned": int,
+    "health": dict, "complete": bool, "last_step": int, "n_steps_planned": int, "failure": dict,
 }
 CHECK_KEYS = {"ok", "value", "bound", "unit", "what"}  # and a failed energy_balance's "hint"
 ENERGY_TYPES = {

@@ -126,6 +126,8 @@ def analyse(rundir, engine=None, wall_s=None):
         "bonds_broken": int(series[info["series_columns"][3]][-1]),  # deck.broken_column, at the last series row
         "energy": balance.summary(),
         "metrics": metrics,
+        # how the bonds failed, and the fracture energy that gives this lattice (model.json's failure)
+        "failure": {k: (info.get("failure") or {}).get(k) for k in ("mode", "G_lattice_J_m2")},
     }
     if metrics.get("crack_length_m") and info["dimension"] == 2:
         # what the cracks took per unit of their area: released by breaks, plus softening's dissipation
