@@ -167,3 +167,27 @@ def test_strength_mode_is_unchanged():
     """The default failure mode breaks at eps_max exactly as before (sigma_ts / E)."""
     m = model(*PLATE)
     assert m.bond_types[0].r_break == pytest.approx(m.bond_types[0].r0 * (1 + 62.86e6 / 3.26e9), rel=1e-15)
+
+
+def test_verify_passes_on_a_brittle_cracked_plate(tmp_path):
+    """The brittle mode and a pre-crack change the model only (the break distance, the bonds
+    left out): both engines and the round-off twin agree as hlpm verify asks, and the crack
+    runs from the pre-crack's tip."""
+    from hlpm_lammps.verify import compare
+
+    from conftest import small_fracture
+
+    c = small_fracture("interaction.failure='brittle'", "material.G_c=300", "geometry.bodies.0.holes=[]",
+                       "geometry.bodies.0.cracks=[[0.0, 0.003, 0.002, 0.003]]", "protocol.n_steps=600")
+    from hlpm_lammps.analysis.bonds import broken_bond_log
+    from hlpm_lammps.api import Run
+
+    out = compare(c, tmp_path)
+    assert out["ok"] and out["bonds_broken"]["lammps"] > 10, out
+    run = Run.open(tmp_path / "lammps")
+    log = broken_bond_log(run.path)
+    first = log[np.argsort(log[:, 0], kind="stable")[:3]]  # the first three breaks
+    frame = next(iter(run.frames)).columns(("x", "y"))  # step 0: the initial positions
+    x0 = np.column_stack([frame["x"], frame["y"]])
+    mid = 0.5 * (x0[first[:, 1] - 1] + x0[first[:, 2] - 1])
+    assert np.all(np.hypot(mid[:, 0] - 0.002, mid[:, 1] - 0.003) < 3 * 4e-4)  # within 3 r0 of the tip
