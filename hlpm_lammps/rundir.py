@@ -239,9 +239,18 @@ def _failure_info(model):
     """The failure mode, its failure strain and the lattice's fracture energy (fracture_energy.info)."""
     from . import fracture_energy
 
+    from . import disorder
+
     case = model.case
     eps = fracture_energy.case_failure_strain(case) if model.breaking else None
-    return fracture_energy.info(case.material.material(), case.lattice, case.interaction, model.law, eps)
+    out = fracture_energy.info(case.material.material(), case.lattice, case.interaction, model.law, eps)
+    inter = case.interaction
+    out["scatter"] = None if inter.strength_scatter == "none" else {
+        "kind": inter.strength_scatter, "classes": inter.strength_classes, "seed": case.protocol.seed,
+        "weibull_m": inter.weibull_m, "cov": inter.strength_cov,
+        "factors": disorder.class_factors(inter.strength_scatter, inter.strength_classes, inter.weibull_m,
+                                          inter.strength_cov).tolist()}
+    return out
 
 
 THERMAL_ARRAYS = "thermal.npz"  # a thermal model's per-particle phase, grain-boundary flag, burning temperature

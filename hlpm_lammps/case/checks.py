@@ -171,6 +171,8 @@ def thermal_model(case):
         fail("thermal: impactors and supports are not implemented with the thermal model")
     if case.interaction.eps_compression is not None:
         fail("thermal: no compression threshold with the thermal model")
+    if case.interaction.strength_scatter != "none":
+        fail("thermal: interaction.strength_scatter is not carried by the thermal model yet (its phases map bond types)")
     if case.interaction.failure != "strength":
         fail(f"thermal: interaction.failure = '{case.interaction.failure}' is not carried by the thermal model yet "
              "(its phases fail at their strength: failure = 'strength')")

@@ -127,6 +127,15 @@ class InteractionSpec(Spec):
                     "softening (its force rises to the peak at sigma_ts / E, then falls linearly to zero so that a "
                     "crack dissipates G_c; damage never heals; docs/physics.md#fracture-energy)")
     break_every: Int(1, "look for broken bonds every this many steps", ge=1, le=STEPS_MAX, note="(steps)")
+    strength_scatter: Choice(("none", "weibull", "normal"), "none",
+                             "each bond's failure strain times a factor of mean 1 drawn from its two ids and "
+                             "protocol.seed: Weibull (weibull_m) or normal (strength_cov), in strength_classes classes "
+                             "(docs/physics.md#disorder)")
+    weibull_m: Num(None, "strength_scatter = 'weibull': the Weibull modulus m (dimensionless)", lo=0.5, hi=100.0)
+    strength_cov: Num(None, "strength_scatter = 'normal': the strength's coefficient of variation (dimensionless)",
+                      lo=0.001, hi=0.5)
+    strength_classes: Int(16, "strength_scatter: classes of equal probability the factors come in (one bond type "
+                              "and one fix hlpm/break each)", ge=2, le=64)
     k2_over_k1: Num(1.0 / 3.0, "two_layer: second- over nearest-neighbour stiffness (dimensionless)",
                     lo=0.0, hi=100.0)
     contact: Flag(False, "post-fracture contact: unbonded particles closer than r0 repel")
@@ -149,6 +158,12 @@ class InteractionSpec(Spec):
 
     @model_validator(mode="after")
     def _consistent(self):
+        if self.strength_scatter == "weibull" and self.weibull_m is None:
+            fail("{loc}.strength_scatter = 'weibull' needs {loc}.weibull_m (the Weibull modulus)")
+        if self.strength_scatter == "normal" and self.strength_cov is None:
+            fail("{loc}.strength_scatter = 'normal' needs {loc}.strength_cov (the coefficient of variation)")
+        if self.strength_scatter != "none" and self.failure == "softening":
+            fail("{loc}.strength_scatter: not with failure = 'softening' yet (its tail would need scattering too)")
         if self.q <= self.p:
             fail(f"{{loc}}.q = {self.q:g}: must be > {{loc}}.p = {self.p:g} (F = -G/r^p + H/r^q)")
         if self.law == "table":

@@ -1,0 +1,79 @@
+"""Scattered bond strengths, reproducible (interaction.strength_scatter; docs/physics.md#disorder).
+
+Each bond's failure strain is the mode's eps times a factor w drawn from a distribution of mean 1:
+Weibull of modulus m, or normal of coefficient of variation cov (cut at 0.05). The draw is a
+function of the bond's two LAMMPS ids and protocol.seed alone: u = splitmix64((id_lo << 32) +
+id_hi + seed x 0x9E3779B97F4A7C15) / 2^64. Both engines, any rank count and a resume therefore
+see the same strengths.
+
+The strengths are discrete: u picks one of ``strength_classes`` classes of equal probability, and
+class c breaks at the distribution's mean over its quantile interval [c/K, (c+1)/K]. So the
+factors' mean is 1 exactly, and K classes carry the distribution's shape (16 by default). Each
+class is a LAMMPS bond type of its own, with its own fix hlpm/break. The model needs nothing
+LAMMPS lacks, and a particle can lose one bond of each class at a check.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy import integrate, special
+
+GOLDEN = 0x9E3779B97F4A7C15
+NORMAL_FLOOR = 0.05  # a normal factor is cut here: no bond of zero or negative strength
+_MASK = (1 << 64) - 1
+
+
+def splitmix64(z):
+    """splitmix64's finaliser on uint64 (numpy arrays wrap modulo 2^64, as the C form does)."""
+    z = np.asarray(z, np.uint64)
+    with np.errstate(over="ignore"):
+        z = z + np.uint64(GOLDEN)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def uniforms(ids, seed):
+    """u in [0, 1) of each bond, (m, 2) LAMMPS ids (either order), and the seed."""
+    lo, hi = np.minimum(ids[:, 0], ids[:, 1]).astype(np.uint64), np.maximum(ids[:, 0], ids[:, 1]).astype(np.uint64)
+    with np.errstate(over="ignore"):
+        z = (lo << np.uint64(32)) + hi + np.uint64((int(seed) * GOLDEN) & _MASK)
+    return (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+
+
+def quantile(kind, u, m=None, cov=None):
+    """The mean-1 distribution's quantile at u: Weibull (modulus m) or normal (cov, cut at NORMAL_FLOOR)."""
+    if kind == "weibull":
+        scale = 1.0 / math.gamma(1.0 + 1.0 / m)
+        return scale * (-np.log1p(-u)) ** (1.0 / m)
+    return np.maximum(1.0 + cov * math.sqrt(2.0) * special.erfinv(2.0 * u - 1.0), NORMAL_FLOOR)
+
+
+def class_factors(kind, classes, m=None, cov=None):
+    """The strength factor of each class: the distribution's mean over its quantile interval."""
+    out = []
+    for c in range(classes):
+        a, b = c / classes, (c + 1) / classes
+        value, _ = integrate.quad(lambda u: float(quantile(kind, np.array(u), m, cov)), a, b, limit=200)
+        out.append(value * classes)
+    return np.array(out)
+
+
+def scatter(law, bonds, bond_type, interaction, seed):
+    """(the law with one bond type per shell and class, the bonds' new types, model.json's
+    ``scatter``) for interaction.strength_scatter; the law and types as they are for "none".
+    A type's break distance is s r0 (1 + eps w_c), eps the shell's failure strain."""
+    kind = interaction.strength_scatter
+    if kind == "none":
+        return law, bond_type, None
+    k = interaction.strength_classes
+    w = class_factors(kind, k, interaction.weibull_m, interaction.strength_cov)
+    cls = np.minimum((uniforms(bonds + 1, seed) * k).astype(np.int64), k - 1)
+    types = []
+    for bt in law.bond_types:
+        eps = None if bt.r_break is None else bt.r_break / bt.r0 - 1.0
+        types += [dataclasses.replace(bt, r_break=None if eps is None else bt.r0 * (1.0 + eps * wc)) for wc in w]
+    info = {"kind": kind, "classes": k, "factors": w.tolist(), "seed": int(seed),
+            "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov}
+    return dataclasses.replace(law, bond_types=tuple(types)), bond_type * k + cls, info

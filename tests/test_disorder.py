@@ -1,0 +1,99 @@
+"""Scattered bond strengths (issue 23, item 2: interaction.strength_scatter, docs/physics.md#disorder):
+each bond's class is a function of its two ids and the seed alone (checked against a plain-Python
+splitmix64); the class factors are the distribution's means over equal-probability intervals
+(mean 1); the break distances follow; hlpm verify passes on a Weibull case, serially and on 2
+ranks; the refusals."""
+
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from hlpm_lammps import disorder
+from hlpm_lammps.case import CaseError
+from hlpm_lammps.verify import compare
+
+from conftest import BIN, SMALL_FRACTURE, case_path, hlpm_env, model, small_fracture
+
+WEIBULL = ("interaction.strength_scatter='weibull'", "interaction.weibull_m=6")
+MASK = (1 << 64) - 1
+
+
+def _splitmix64(z):
+    z = (z + 0x9E3779B97F4A7C15) & MASK
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK
+    return z ^ (z >> 31)
+
+
+def _class(a, b, seed, k):
+    lo, hi = min(a, b), max(a, b)
+    u = (_splitmix64(((lo << 32) + hi + seed * 0x9E3779B97F4A7C15) & MASK) >> 11) * 2.0 ** -53
+    return min(int(u * k), k - 1)
+
+
+@pytest.mark.parametrize("seed", [0, 12345])
+def test_each_class_is_a_function_of_the_ids_and_the_seed(seed):
+    m = model("poisson_fracture_021", *WEIBULL, f"protocol.seed={seed}")
+    k = m.case.interaction.strength_classes
+    assert len(m.bond_types) == k
+    for (a, b), t in zip(m.bonds[::97].tolist(), m.bond_type[::97].tolist()):
+        assert t == _class(a + 1, b + 1, seed, k)
+    counts = np.bincount(m.bond_type, minlength=k)
+    assert stats.chisquare(counts).pvalue > 1e-3  # equal-probability classes
+    other = model("poisson_fracture_021", *WEIBULL, f"protocol.seed={seed + 1}")
+    assert np.mean(other.bond_type != m.bond_type) > 0.8
+
+
+def test_the_factors_and_the_break_distances():
+    k, mod = 16, 6.0
+    w = disorder.class_factors("weibull", k, m=mod)
+    ref = stats.weibull_min(mod, scale=1 / math.gamma(1 + 1 / mod))
+    edges = np.linspace(0, 1, k + 1)
+    for c in range(k):  # each class's mean: the Weibull's mean over its quantile interval
+        lo, hi = ref.ppf(edges[c]), ref.ppf(edges[c + 1])
+        mean = ref.expect(lambda x: x, lb=lo, ub=hi, conditional=True)
+        assert w[c] == pytest.approx(mean, rel=1e-6)
+    assert w.mean() == pytest.approx(1.0, abs=1e-9) and np.all(np.diff(w) > 0)
+    n = disorder.class_factors("normal", k, cov=0.2)
+    assert n.mean() == pytest.approx(1.0, abs=1e-9) and n.std() == pytest.approx(0.2, rel=0.05)
+    plain, scattered = model("poisson_fracture_021"), model("poisson_fracture_021", *WEIBULL)
+    eps = plain.bond_types[0].r_break / plain.bond_types[0].r0 - 1
+    for c, bt in enumerate(scattered.bond_types):
+        assert bt.r_break == pytest.approx(bt.r0 * (1 + eps * w[c]), rel=1e-14) and bt.k == plain.bond_types[0].k
+    assert np.array_equal(scattered.bonds, plain.bonds)
+
+
+def test_verify_passes_on_a_weibull_case(tmp_path):
+    out = compare(small_fracture(*WEIBULL), tmp_path)
+    assert out["ok"] and out["broken_sets_identical"] and out["bonds_broken"]["lammps"] > 50, out
+    info = json.loads((tmp_path / "lammps" / "model.json").read_text())
+    assert info["failure"]["scatter"]["kind"] == "weibull" and len(info["failure"]["scatter"]["factors"]) == 16
+
+
+@pytest.mark.mpi
+def test_verify_on_two_ranks(tmp_path):
+    sets = [arg for s in (*SMALL_FRACTURE, *WEIBULL) for arg in ("--set", s)]
+    p = subprocess.run([str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), *sets, "--ranks", "2",
+                        "--quiet", "--out", str(tmp_path / "v")], capture_output=True, text=True, env=hlpm_env(), timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert json.loads(p.stdout)["broken_sets_identical"]
+
+
+@pytest.mark.parametrize("extra,message", [
+    (("interaction.strength_scatter='weibull'",), r"^interaction\.strength_scatter = 'weibull' needs interaction\.weibull_m"),
+    (("interaction.strength_scatter='normal'",), r"^interaction\.strength_scatter = 'normal' needs interaction\.strength_cov"),
+    ((*WEIBULL, "interaction.failure='softening'", "material.G_c=1000"), r"^interaction\.strength_scatter: not with failure = 'softening'"),
+    ((*WEIBULL, "interaction.strength_classes=1"), r"^interaction\.strength_classes = 1: must be an integer in \[2, 64\]"),
+])
+def test_refusals(extra, message):
+    with pytest.raises(CaseError, match=message):
+        model("poisson_fracture_021", *extra)
+
+
+def test_thermal_refuses_scatter():
+    with pytest.raises(CaseError, match=r"^thermal: interaction\.strength_scatter is not carried"):
+        model("microwave_pyrite_calcite", *WEIBULL)
