@@ -78,11 +78,15 @@ def face_cell_area(kind, lattice, face):
     return r0 * r0
 
 
-def face_area(points, axis, lattice):
-    """The area (m^2) of the face normal to ``axis`` of the box the points span (2D: its length
-    times the thickness): the body's face, for the points of the body."""
-    other = 1 - axis
-    return float(np.ptp(points[:, other])) * lattice.thickness
+def face_share(lattice, face, points, n):
+    """A face particle's share (m^2) of the face that n particles of ``points`` (the body's) load:
+    its cell's (face_cell_area) on an unturned lattice; on a turned one, whose face layer is
+    irregular, the face's area (the span of the points across it times the thickness) shared
+    equally."""
+    if not lattice.orientation:
+        return face_cell_area(lattice.kind, lattice, face)
+    other = 1 - FACE_AXIS[face][0]
+    return float(np.ptp(points[:, other])) * lattice.thickness / n
 
 
 def resolve_loads(case, points, body=None):
@@ -105,9 +109,7 @@ def resolve_loads(case, points, body=None):
         if spec.kind == "traction":
             axis, side = FACE_AXIS[spec.where]
             f = np.zeros((idx.size, 3))
-            share = face_cell_area(case.lattice.kind, case.lattice, spec.where)
-            if case.lattice.orientation:  # a turned lattice's face layer is irregular: the face's area shared equally
-                share = face_area(points if not spec.body else points[members], axis, case.lattice) / idx.size
+            share = face_share(case.lattice, spec.where, points if not spec.body else points[members], idx.size)
             f[:, axis] = -side * spec.stress * share
             loads.append(Load("traction", spec.name, idx, force=f, where=spec.where))
         elif spec.kind == "fixed":

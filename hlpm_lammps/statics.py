@@ -14,7 +14,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .forces import ForceField
-from .loads import face_area, face_cell_area, select
+from .loads import face_share, select
 
 
 def stiffness_matrix(model):
@@ -58,8 +58,8 @@ def hessian(model):
     pairs = _pairs(model)
     reach = np.max(np.linalg.norm(x0[pairs[:, 0]] - x0[pairs[:, 1]], axis=1))
     spacing = r0 * (np.sqrt(3) / 2 if model.kind == "triangular" else 1.0)  # one site per cell on these lattices
-    lattice = getattr(getattr(model, "case", None), "lattice", None)
-    if lattice is not None and lattice.orientation:  # turned: cells whose diagonal is below r0 hold one site at most
+    case = getattr(model, "case", None)  # (a bare Structure, stability.py's, has no case: never turned)
+    if case is not None and case.lattice.orientation:  # turned: cells whose diagonal is below r0 hold one site at most
         spacing = r0 / np.sqrt(2) * (1 - 1e-9)
     M = int(np.ceil(2 * reach / spacing + 1e-9)) + 1
     cell = np.floor((x0 - x0.min(axis=0)) / spacing + 1e-6).astype(np.int64) % M
@@ -96,11 +96,7 @@ def tension_test(model, stress=1.0e6, region=(0.25, 0.75)):
     left = select(x, "left", r0, "tension.left")
     right = select(x, "right", r0, "tension.right")
     f = np.zeros((n, d))
-    turned = getattr(getattr(model, "case", None), "lattice", None)
-    if turned is not None and turned.orientation:  # a turned lattice's face layer: the face's area shared equally
-        f[right, 0] = stress * face_area(x, 0, model) / right.size
-    else:
-        f[right, 0] = stress * face_cell_area(model.kind, model, "right")
+    f[right, 0] = stress * face_share(model.case.lattice, "right", x, right.size)
     fixed = np.zeros((n, d), bool)
     fixed[left, 0] = True
     anchor = left[np.argmin(np.linalg.norm(x[left] - x[left].min(axis=0), axis=1))]
