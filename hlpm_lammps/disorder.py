@@ -60,20 +60,30 @@ def class_factors(kind, classes, m=None, cov=None):
     return np.array(out)
 
 
+def _factors(interaction):
+    return class_factors(interaction.strength_scatter, interaction.strength_classes, interaction.weibull_m,
+                         interaction.strength_cov)
+
+
 def scatter(law, bonds, bond_type, interaction, seed):
-    """(the law with one bond type per shell and class, the bonds' new types, model.json's
-    ``scatter``) for interaction.strength_scatter; the law and types as they are for "none".
-    A type's break distance is s r0 (1 + eps w_c), eps the shell's failure strain."""
-    kind = interaction.strength_scatter
-    if kind == "none":
-        return law, bond_type, None
+    """(the law with one bond type per shell and class, the bonds' new types) for
+    interaction.strength_scatter; the law and types as they are for "none". A type's break
+    distance is s r0 (1 + eps w_c), eps the shell's failure strain."""
+    if interaction.strength_scatter == "none":
+        return law, bond_type
     k = interaction.strength_classes
-    w = class_factors(kind, k, interaction.weibull_m, interaction.strength_cov)
+    w = _factors(interaction)
     cls = np.minimum((uniforms(bonds + 1, seed) * k).astype(np.int64), k - 1)
     types = []
     for bt in law.bond_types:
         eps = None if bt.r_break is None else bt.r_break / bt.r0 - 1.0
         types += [dataclasses.replace(bt, r_break=None if eps is None else bt.r0 * (1.0 + eps * wc)) for wc in w]
-    info = {"kind": kind, "classes": k, "factors": w.tolist(), "seed": int(seed),
-            "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov}
-    return dataclasses.replace(law, bond_types=tuple(types)), bond_type * k + cls, info
+    return dataclasses.replace(law, bond_types=tuple(types)), bond_type * k + cls
+
+
+def info(interaction, seed):
+    """model.json's ``failure.scatter``: the distribution, its classes' factors and the seed (None: no scatter)."""
+    if interaction.strength_scatter == "none":
+        return None
+    return {"kind": interaction.strength_scatter, "classes": interaction.strength_classes, "seed": int(seed),
+            "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov, "factors": _factors(interaction).tolist()}

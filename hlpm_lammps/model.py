@@ -224,7 +224,7 @@ def build_model(case):
         law = soften(law, material.failure_strain, eps)
     mass = potentials.particle_mass(material, spec)
     positions, body, bonds, bond_type, angles = _specimen(case, law)
-    law, bond_type, _ = scatter(law, bonds, bond_type, inter, case.protocol.seed)  # strength classes, if any
+    law, bond_type = scatter(law, bonds, bond_type, inter, case.protocol.seed)  # strength classes, if any
     angle_type, angle_types = _angle_types(law, angles)
     bond_types, laws, thermal = law.bond_types, (law,), None
     if case.thermal is not None:  # phases mixed per bond, staggered heat steps (thermal_model.py)

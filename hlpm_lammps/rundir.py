@@ -237,19 +237,12 @@ def model_info(model):
 
 def _failure_info(model):
     """The failure mode, its failure strain and the lattice's fracture energy (fracture_energy.info)."""
-    from . import fracture_energy
-
-    from . import disorder
+    from . import disorder, fracture_energy
 
     case = model.case
     eps = fracture_energy.case_failure_strain(case) if model.breaking else None
     out = fracture_energy.info(case.material.material(), case.lattice, case.interaction, model.law, eps)
-    inter = case.interaction
-    out["scatter"] = None if inter.strength_scatter == "none" else {
-        "kind": inter.strength_scatter, "classes": inter.strength_classes, "seed": case.protocol.seed,
-        "weibull_m": inter.weibull_m, "cov": inter.strength_cov,
-        "factors": disorder.class_factors(inter.strength_scatter, inter.strength_classes, inter.weibull_m,
-                                          inter.strength_cov).tolist()}
+    out["scatter"] = disorder.info(case.interaction, case.protocol.seed)
     return out
 
 
