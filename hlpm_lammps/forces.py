@@ -64,9 +64,10 @@ class BondForces:
         fbond = np.where(tension, -s * dr / r, -2.0 * rk / r)
         return u, fbond
 
-    def _damage(self, x, r, v, half_dt):
+    def _damage(self, d, r, v, half_dt):
         """Raise each bond's largest stretch to its stretch now where it passes both (and d0);
-        what the softening takes from KE + PE goes to ``dissipated``: U(h_old) - U(h_new) at x, plus
+        what the softening takes from KE + PE goes to ``dissipated``: U(h_old) - U(h_new) at the
+        bonds' vectors d = x_i - x_j and lengths r, plus
         half_dt x the power on the half-step velocities v of the force it no longer gives (the
         removals' count, fix hlpm/break's, for a force that changes instead of going)."""
         dr = r - self.r0
@@ -78,9 +79,8 @@ class BondForces:
         u_new, f_new = self._soft(r[grow], grow)
         taken = u_old - u_new
         if v is not None:
-            d = x[self.i[grow]] - x[self.j[grow]]
-            dv = v[self.i[grow]] - v[self.j[grow]]
-            dot = d[:, 0] * dv[:, 0] + d[:, 1] * dv[:, 1] + d[:, 2] * dv[:, 2]
+            dg, dv = d[grow], v[self.i[grow]] - v[self.j[grow]]
+            dot = dg[:, 0] * dv[:, 0] + dg[:, 1] * dv[:, 1] + dg[:, 2] * dv[:, 2]
             taken = taken + half_dt * (f_old - f_new) * dot
         self.dissipated += float(np.sum(taken))
 
@@ -96,7 +96,7 @@ class BondForces:
         dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
         r = np.sqrt(dx * dx + dy * dy + dz * dz)
         if self.softening:
-            self._damage(x, r, v, half_dt)
+            self._damage(d, r, v, half_dt)
             u, fbond = self._soft(r, slice(None))
         else:
             u, fbond = self._law(r, self.btype, self.K, self.r0)

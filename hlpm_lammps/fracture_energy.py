@@ -60,6 +60,15 @@ def energy_coefficient(law, lattice):
     return c
 
 
+def _harmonic_coefficient(law, lattice, mode):
+    """energy_coefficient(), or CaseError: the mode needs a law of harmonic bonds."""
+    c = energy_coefficient(law, lattice)
+    if c is None:
+        raise CaseError(f"interaction.failure = '{mode}' needs a law of harmonic bonds ({', '.join(HARMONIC_LAWS)}); "
+                        f"law = {law.name!r} is not one")
+    return c
+
+
 def material_G_c(material, lattice):
     """The material's fracture energy G_c (J/m^2): material.G_c, or from K_Ic as K_Ic^2 / E'
     (E' = E in plane stress, E / (1 - nu^2) in plane strain and in 3D); None if neither is given."""
@@ -84,10 +93,7 @@ def softening_strains(material, lattice, interaction, law):
     if eps0 is None or g_c is None:
         raise CaseError("interaction.failure = 'softening' needs the peak strain (material.sigma_ts or eps_max) and the "
                         "fracture energy (material.G_c or K_Ic)")
-    c = energy_coefficient(law, lattice)
-    if c is None:
-        raise CaseError(f"interaction.failure = 'softening' needs a law of harmonic bonds ({', '.join(HARMONIC_LAWS)}); "
-                        f"law = {law.name!r} is not one")
+    c = _harmonic_coefficient(law, lattice, "softening")
     eps_f = g_c / (c * eps0)
     if eps_f <= eps0:
         r0_ok = lattice.r0 * eps_f / eps0
@@ -126,10 +132,7 @@ def failure_strain(material, lattice, interaction, law):
     g_c = material_G_c(material, lattice)
     if g_c is None:
         raise CaseError("interaction.failure = 'brittle' needs material.G_c (J/m^2) or material.K_Ic (Pa m^0.5)")
-    c = energy_coefficient(law, lattice)
-    if c is None:
-        raise CaseError(f"interaction.failure = 'brittle' needs a law of harmonic bonds ({', '.join(HARMONIC_LAWS)}); "
-                        f"law = {law.name!r} is not one")
+    c = _harmonic_coefficient(law, lattice, "brittle")
     eps = math.sqrt(g_c / c)
     if eps > EPS_C_MAX:
         r0_ok = lattice.r0 * (eps / EPS_C_MAX) ** 2
