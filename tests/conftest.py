@@ -31,6 +31,19 @@ def hlpm_env():
     return env
 
 
+def small_fracture_verified_on_two_ranks(out, *overrides):
+    """`hlpm verify --ranks 2 --quiet --out out` of small_fracture with more --set overrides (a
+    subprocess); its JSON, after asserting exit 0."""
+    import json
+    import subprocess
+
+    sets = [arg for s in (*SMALL_FRACTURE, *overrides) for arg in ("--set", s)]
+    p = subprocess.run([str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), *sets, "--ranks", "2",
+                        "--quiet", "--out", str(out)], capture_output=True, text=True, env=hlpm_env(), timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    return json.loads(p.stdout)
+
+
 @pytest.fixture
 def env():
     return hlpm_env()

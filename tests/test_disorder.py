@@ -6,7 +6,6 @@ ranks; the refusals."""
 
 import json
 import math
-import subprocess
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from hlpm_lammps import disorder
 from hlpm_lammps.case import CaseError
 from hlpm_lammps.verify import compare
 
-from conftest import BIN, SMALL_FRACTURE, case_path, hlpm_env, model, small_fracture
+from conftest import model, small_fracture, small_fracture_verified_on_two_ranks
 
 WEIBULL = ("interaction.strength_scatter='weibull'", "interaction.weibull_m=6")
 MASK = (1 << 64) - 1
@@ -76,11 +75,7 @@ def test_verify_passes_on_a_weibull_case(tmp_path):
 
 @pytest.mark.mpi
 def test_verify_on_two_ranks(tmp_path):
-    sets = [arg for s in (*SMALL_FRACTURE, *WEIBULL) for arg in ("--set", s)]
-    p = subprocess.run([str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), *sets, "--ranks", "2",
-                        "--quiet", "--out", str(tmp_path / "v")], capture_output=True, text=True, env=hlpm_env(), timeout=600)
-    assert p.returncode == 0, p.stderr[-3000:]
-    assert json.loads(p.stdout)["broken_sets_identical"]
+    assert small_fracture_verified_on_two_ranks(tmp_path / "v", *WEIBULL)["broken_sets_identical"]
 
 
 @pytest.mark.parametrize("extra,message", [

@@ -4,7 +4,6 @@ agreement horizon, the energy dissipated); the energy balance holds with the dis
 a resumed softening run gives the same damage, breaks and frames as one that was not stopped."""
 
 import json
-import subprocess
 
 import pytest
 
@@ -12,7 +11,7 @@ from hlpm_lammps.io.dump import read_series
 from hlpm_lammps.runner import resume_case, run_case
 from hlpm_lammps.verify import DISSIPATION_LIMIT, compare
 
-from conftest import BIN, SMALL_FRACTURE, case_path, hlpm_env, small_fracture, stop_at_call
+from conftest import small_fracture, small_fracture_verified_on_two_ranks, stop_at_call
 
 SOFT = ("interaction.failure='softening'", "material.G_c=1000", "protocol.n_steps=800")  # a tail to 2.8 eps_0
 
@@ -51,11 +50,7 @@ def test_the_engines_count_the_same_dissipation_to_the_horizon(verified):
 
 @pytest.mark.mpi
 def test_verify_on_two_ranks(tmp_path):
-    sets = [arg for s in (*SMALL_FRACTURE, *SOFT) for arg in ("--set", s)]
-    p = subprocess.run([str(BIN / "hlpm"), "verify", str(case_path("poisson_fracture_021")), *sets, "--ranks", "2",
-                        "--quiet", "--out", str(tmp_path / "v")], capture_output=True, text=True, env=hlpm_env(), timeout=600)
-    assert p.returncode == 0, p.stderr[-3000:]
-    out = json.loads(p.stdout)
+    out = small_fracture_verified_on_two_ranks(tmp_path / "v", *SOFT)
     assert out["damaged_identical_to_horizon"] and out["ok"]
 
 
