@@ -138,3 +138,24 @@ def stop_at_call(monkeypatch, n):
         return signal.SIGINT if calls["n"] == n else None
 
     monkeypatch.setattr(interrupts, "requested", fake)
+
+
+def resumed_as_whole(monkeypatch, tmp_path, c, stop=4, chunks=8):
+    """Runs case c on LAMMPS whole and stopped at the stop-th chunk end then resumed (its
+    checkpoint); returns (whole folder, resumed folder).  The caller compares their files."""
+    from hlpm_lammps.interrupts import Interrupted
+    from hlpm_lammps.runner import resume_case, run_case
+
+    run_case(c, "lammps", tmp_path / "whole", progress=False, chunks=chunks)
+    with monkeypatch.context() as m:
+        stop_at_call(m, stop)
+        try:
+            run_case(c, "lammps", tmp_path / "cut", progress=False, chunks=chunks)
+        except Interrupted:
+            pass
+        else:
+            raise AssertionError("the run was not stopped")
+    assert (tmp_path / "cut" / "checkpoint.restart").exists()
+    broke = (tmp_path / "cut" / "broken_bonds.dat").read_text().count("\n") - 1
+    resume_case(tmp_path / "cut", progress=False)
+    return tmp_path / "whole", tmp_path / "cut", broke

@@ -2,7 +2,7 @@
 each bond's class is a function of its two ids and the seed alone (checked against a plain-Python
 splitmix64); the class factors are the distribution's means over equal-probability intervals
 (mean 1); the break distances follow; hlpm verify passes on a Weibull case, serially and on 2
-ranks; the refusals."""
+ranks; a resumed Weibull run is the run that went on; the refusals."""
 
 import json
 import math
@@ -15,7 +15,7 @@ from hlpm_lammps import disorder
 from hlpm_lammps.case import CaseError
 from hlpm_lammps.verify import compare
 
-from conftest import model, small_fracture, small_fracture_verified_on_two_ranks
+from conftest import model, resumed_as_whole, small_fracture, small_fracture_verified_on_two_ranks
 
 WEIBULL = ("interaction.strength_scatter='weibull'", "interaction.weibull_m=6")
 MASK = (1 << 64) - 1
@@ -92,3 +92,15 @@ def test_refusals(extra, message):
 def test_thermal_refuses_scatter():
     with pytest.raises(CaseError, match=r"^thermal: interaction\.strength_scatter is not carried"):
         model("microwave_pyrite_calcite", *WEIBULL)
+
+
+@pytest.mark.parametrize("stop", [3, 4, 5])
+def test_a_resumed_weibull_run_is_the_same(monkeypatch, tmp_path, stop):
+    """Resumed from a checkpoint written while bonds break: the series and breaks byte for byte.
+    (It used to differ in the last digits: the broken bonds left the bond list by a swap with its
+    last entry, and a resumed run rebuilds the list in the atoms' order, so some atoms summed
+    their forces in another order; they now leave it in order, HLPM::drop_gone.)"""
+    whole, cut, broke = resumed_as_whole(monkeypatch, tmp_path, small_fracture(*WEIBULL), stop=stop)
+    assert broke > 10
+    for f in ("series.dat", "broken_bonds.dat"):
+        assert (cut / f).read_bytes() == (whole / f).read_bytes(), f

@@ -41,9 +41,68 @@ void BondHlpmHarmonic::arm(FixHlpmBreak *fix, int type, double cutsq)
   armed.push_back({fix, type, cutsq});
 }
 
+void BondHlpmHarmonic::settings(int narg, char **arg)
+{
+  rest_names.clear();
+  if (narg == 0) return;
+  if (narg != 4 || std::strcmp(arg[0], "rest") != 0)
+    error->all(FLERR, "Illegal bond_style hlpm/harmonic command: bond_style hlpm/harmonic [rest d_X d_Y d_Z]");
+  for (int d = 1; d < 4; d++) {
+    if (std::strncmp(arg[d], "d_", 2) != 0 || !arg[d][2])
+      error->all(FLERR, "bond_style hlpm/harmonic rest: {} is no per-atom property d_name", arg[d]);
+    rest_names.emplace_back(arg[d] + 2);
+  }
+}
+
+void BondHlpmHarmonic::init_style()
+{
+  if (!sited()) return;
+  for (int d = 0; d < 3; d++) {
+    int flag, cols;
+    rest_index[d] = atom->find_custom(rest_names[d].c_str(), flag, cols);
+    if (rest_index[d] < 0 || flag != 1 || cols != 0)
+      error->all(FLERR, "bond_style hlpm/harmonic rest needs fix property/atom d_{} (ghost yes)", rest_names[d]);
+  }
+}
+
+void BondHlpmHarmonic::sites()
+{
+  if (!sited()) return;
+  for (int d = 0; d < 3; d++) site[d] = atom->dvector[rest_index[d]];
+}
+
+void BondHlpmHarmonic::write_restart_settings(FILE *fp)
+{
+  int n = (int) rest_names.size();
+  std::fwrite(&n, sizeof(int), 1, fp);
+  for (const auto &name : rest_names) {
+    int len = (int) name.size() + 1;
+    std::fwrite(&len, sizeof(int), 1, fp);
+    std::fwrite(name.c_str(), sizeof(char), len, fp);
+  }
+}
+
+void BondHlpmHarmonic::read_restart_settings(FILE *fp)
+{
+  int n = 0;
+  HLPM::read_shared(lmp, fp, &n, 1);
+  if (n != 0 && n != 3) error->all(FLERR, "bond_style hlpm/harmonic: a restart record with {} rest properties", n);
+  rest_names.clear();
+  for (int d = 0; d < n; d++) {
+    int len = 0;
+    HLPM::read_shared(lmp, fp, &len, 1);
+    if (len < 2 || len > 256) error->all(FLERR, "bond_style hlpm/harmonic: a rest property name of {} bytes in the restart", len);
+    std::vector<char> name(len);
+    HLPM::read_shared(lmp, fp, name.data(), len);
+    name[len - 1] = '\0';
+    rest_names.emplace_back(name.data());
+  }
+}
+
 void BondHlpmHarmonic::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  sites();
   if (atom->x != paged[0] || neighbor->bondlist != paged[1] || neighbor->anglelist != paged[2]) pages();
   bool check = !armed.empty() && step == update->ntimestep;
   if (!check) {
@@ -57,7 +116,8 @@ void BondHlpmHarmonic::compute(int eflag, int vflag)
   cands.clear();
   if (domain->dimension == 2) eval<2, true>(eflag);
   else eval<3, true>(eflag);
-  for (const auto &a : armed) a.fix->fused_check(cands);
+  for (const auto &a : armed)
+    if (a.fix) a.fix->fused_check(cands);  // (none: a set-up's pass, FixHlpmBreak::setup_pre_force)
   armed.clear();
   HLPM::drop_gone(neighbor, cands);
   double *f = atom->f[0];
@@ -84,9 +144,12 @@ template <int DIM, bool CHECK> void BondHlpmHarmonic::eval(int eflag)
     for (int d = 0; d < DIM; d++) del[d] = x[3 * i1 + d] - x[3 * i2 + d];
     double rsq = del[0] * del[0] + del[1] * del[1];
     if (DIM == 3) rsq += del[2] * del[2];
-    if (CHECK && rsq > cut[t]) {
-      cands.push_back({n, {i1, i2, t}, rsq, rsq, false});
-      continue;
+    if (CHECK) {
+      double s = sited() ? rsq * stretch_scale(i1, i2, t) : rsq;
+      if (s > cut[t]) {
+        cands.push_back({n, {i1, i2, t}, rsq, s, false});
+        continue;
+      }
     }
     one<DIM>(i1, i2, t, rsq, del, f, nlocal, newton, eflag);
   }
@@ -97,7 +160,7 @@ template <int DIM>
 void BondHlpmHarmonic::one(int i1, int i2, int t, double rsq, const double *del, double *f, int nlocal, int newton, int eflag)
 {
   double fbond;
-  double ebond = law(t, rsq, fbond);
+  double ebond = law(t, rsq, rest(i1, i2, t), fbond);
   if (newton || i1 < nlocal)
     for (int d = 0; d < DIM; d++) f[3 * i1 + d] += del[d] * fbond;
   if (newton || i2 < nlocal)
@@ -130,6 +193,7 @@ void BondHlpmHarmonic::write_restart(FILE *fp)
   int n = atom->nbondtypes;
   HLPM::write_style_header(fp, STYLE, n);
   for (double *v : {k, r0}) std::fwrite(&v[1], sizeof(double), n, fp);
+  write_restart_settings(fp);
 }
 
 void BondHlpmHarmonic::read_restart(FILE *fp)
@@ -139,6 +203,7 @@ void BondHlpmHarmonic::read_restart(FILE *fp)
   allocate();
   for (double *v : {k, r0}) HLPM::read_shared(lmp, fp, &v[1], n);
   for (int t = 1; t <= n; t++) setflag[t] = 1;
+  read_restart_settings(fp);
 }
 
 void BondHlpmHarmonic::write_data(FILE *fp)
@@ -146,9 +211,10 @@ void BondHlpmHarmonic::write_data(FILE *fp)
   for (int t = 1; t <= atom->nbondtypes; t++) std::fprintf(fp, "%d %.17g %.17g\n", t, k[t], r0[t]);
 }
 
-double BondHlpmHarmonic::single(int t, double rsq, int, int, double &fforce)
+double BondHlpmHarmonic::single(int t, double rsq, int i1, int i2, double &fforce)
 {
-  return law(t, rsq, fforce);
+  sites();
+  return law(t, rsq, rest(i1, i2, t), fforce);
 }
 
 void *BondHlpmHarmonic::extract(const char *str, int &dim)
@@ -163,6 +229,7 @@ void *BondHlpmHarmonic::extract(const char *str, int &dim)
 double BondHlpmHarmonic::memory_usage()
 {
   double bytes = Bond::memory_usage() + (double) (atom->nbondtypes + 1) * (2 * sizeof(double) + sizeof(int));
+  for (const auto &name : rest_names) bytes += (double) name.capacity();
   return bytes + (double) cut.capacity() * sizeof(double) + (double) cands.capacity() * sizeof(Candidate);
 }
 

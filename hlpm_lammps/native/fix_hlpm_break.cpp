@@ -139,7 +139,16 @@ FixHlpmBreak::~FixHlpmBreak()
 
 int FixHlpmBreak::setmask()
 {
-  return POST_INTEGRATE | POST_NEIGHBOR;
+  return POST_INTEGRATE | POST_NEIGHBOR | PRE_FORCE;
+}
+
+// a run's set-up (pre yes) at a step this fix checks: the force pass sets the bonds past Rmax
+// aside and applies them after the others, unchecked, as the fused check did at that step, so
+// that a run resumed from a restart written there sums each atom's forces in the same order as
+// the run that went on (a pass after a check breaks nothing that the check left)
+void FixHlpmBreak::setup_pre_force(int)
+{
+  if (fused && update->ntimestep % nevery == 0) fused->arm(nullptr, btype, cutsq);
 }
 
 // every neighbour-list build, a run's set-up included (a set-up with pre no builds none): the
@@ -389,7 +398,7 @@ bool FixHlpmBreak::candidate(const int *b, double &s, double &rsq) const
 {
   if (!ours(b)) return false;
   rsq = distsq(atom->x, b[0], b[1]);
-  s = thermal ? rsq * mechanical(b[0], b[1]) : rsq;
+  s = thermal ? rsq * mechanical(b[0], b[1]) : (fused ? rsq * fused->stretch_scale(b[0], b[1], btype) : rsq);
   return s > cutsq;
 }
 

@@ -11,7 +11,9 @@
 // style but bond_style hlpm/thermal; with hlpm/thermal (the active style itself, not a sub-style
 // of hybrid) s = r^2 / (r_t / r0_t)^2, the MECHANICAL stretch, r_t the bond's rest length at its
 // end atoms' current d_T (BondHlpmThermal::rest_length, ghosts' d_T included) and r0_t the type's
-// r0, so that a free thermal expansion breaks nothing.  Each atom picks, among its candidates
+// r0, so that a free thermal expansion breaks nothing; with bond_style hlpm/harmonic rest (rest
+// lengths from reference sites) s = r^2 (r0_t / r_rest)^2, so each bond breaks at the type's strain
+// (compress measures the same s).  Each atom picks, among its candidates
 // whose s is within a relative 1e-9 of its largest, the first in a fixed pseudo-random order of
 // bonds (rank(): a hash of the two IDs), a rule that no bond order, processor count or round-off
 // in the last digits changes; a bond breaks when both of its atoms picked it, so an atom loses at
@@ -103,6 +105,7 @@ class FixHlpmBreak : public Fix {
   int setmask() override;
   void init() override;
   void setup_post_neighbor() override;
+  void setup_pre_force(int) override;
   void post_neighbor() override;
   void post_integrate() override;
   void write_restart(FILE *) override;

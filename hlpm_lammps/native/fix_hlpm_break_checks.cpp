@@ -4,6 +4,8 @@
 
 #include "fix_hlpm_break.h"
 
+#include "bond_hlpm_harmonic.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "force.h"
@@ -53,12 +55,15 @@ bool FixHlpmBreak::burn(double *mine)
 }
 
 // compress: every bond of ours shorter than Rmin out, all in this check; returns whether any
-// rank crushed one (then mine holds this rank's share, [4] the bonds crushed)
+// rank crushed one (then mine holds this rank's share, [4] the bonds crushed); with bond_style
+// hlpm/harmonic rest, r^2 (r0 / r_rest)^2 is measured against Rmin^2, as the stretch check does
 bool FixHlpmBreak::crush(double *mine)
 {
   double **x = atom->x;
   double before = mine[1];
-  if (!remove_bonds(mine, [&](const int *b) { return distsq(x, b[0], b[1]) < compsq; }, [] {}, [](const int *) {}))
+  if (fused) fused->sites();
+  auto measure = [&](const int *b) { return distsq(x, b[0], b[1]) * (fused ? fused->stretch_scale(b[0], b[1], btype) : 1.0); };
+  if (!remove_bonds(mine, [&](const int *b) { return measure(b) < compsq; }, [] {}, [](const int *) {}))
     return false;
   mine[4] += mine[1] - before;
   return true;

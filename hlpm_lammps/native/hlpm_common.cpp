@@ -144,12 +144,25 @@ void HLPM::drop_gone(Neighbor *neighbor, const std::vector<Candidate> &cands)
 {
   int **bondlist = neighbor->bondlist;
   int nbondlist = neighbor->nbondlist;
-  for (auto c = cands.rbegin(); c != cands.rend(); ++c) {  // from the end: every place above pos is settled
-    if (!c->gone) continue;
-    nbondlist--;
-    for (int k = 0; k < 3; k++) bondlist[c->pos][k] = bondlist[nbondlist][k];
+  std::vector<int> gone;
+  for (const auto &c : cands)
+    if (c.gone) gone.push_back(c.pos);
+  if (gone.empty()) return;
+  std::sort(gone.begin(), gone.end());
+  // the entries after the first gone one shift down, in their order: the list stays the one a
+  // rebuild would make from the atoms' edited bonds (the order each atom's forces are summed in,
+  // so that a run resumed from a restart, which rebuilds it, sums them as the run that went on)
+  int to = gone[0];
+  size_t next = 0;
+  for (int from = gone[0]; from < nbondlist; from++) {
+    if (next < gone.size() && gone[next] == from) {
+      next++;
+      continue;
+    }
+    for (int k = 0; k < 3; k++) bondlist[to][k] = bondlist[from][k];
+    to++;
   }
-  neighbor->nbondlist = nbondlist;
+  neighbor->nbondlist = to;
 }
 
 std::vector<tagint> HLPM::gather_pairs(LAMMPS *lmp, const std::vector<tagint> &mine, bool everywhere)

@@ -36,7 +36,7 @@ namespace HLPM {
   // A style's restart record starts with a tag (the style's own, and its record's version) and
   // the count of values that follow, so that a restart written by another version of the style,
   // or by another style, is an error instead of a read past the record.
-  constexpr int RESTART_VERSION = 2;
+  constexpr int RESTART_VERSION = 3;  // 3: bond_style hlpm/harmonic's record holds its rest keyword
   // the tag of a style's record: a hash of its name and RESTART_VERSION
   double restart_tag(const char *style);
   // a fix's global record (rank 0 writes it): its tag, the count n, then the n values
@@ -79,7 +79,7 @@ namespace HLPM {
     return dx * dx + dy * dy + dz * dz;
   }
 
-  // the entries of the neighbour bond list that broke (gone; cands in the list's order) out of it
+  // the entries of the neighbour bond list that broke (gone) out of it, the others kept in their order
   void drop_gone(Neighbor *neighbor, const std::vector<Candidate> &cands);
 
   // every rank's pairs (two IDs each) gathered, in rank order: on every rank (everywhere) or on

@@ -107,10 +107,13 @@ double Topology::remove_angles_where(double **vel, double half_dt, double &count
   int nlocal = atom->nlocal, newton = force->newton_bond;
   tagint *tag = atom->tag;
   double energy = 0.0;
-  for (int n = 0; n < nal;) {
+  int kept = 0;  // the entries kept shift down in their order (HLPM::drop_gone's reason)
+  for (int n = 0; n < nal; n++) {
     int a1 = al[n][0], a2 = al[n][1], a3 = al[n][2], type = al[n][3];
     if (!hit(al[n])) {
-      n++;
+      if (kept != n)
+        for (int k = 0; k < 4; k++) al[kept][k] = al[n][k];
+      kept++;
       continue;
     }
     double w = newton ? 1.0 : ((a1 < nlocal) + (a2 < nlocal) + (a3 < nlocal)) / 3.0;
@@ -118,10 +121,8 @@ double Topology::remove_angles_where(double **vel, double half_dt, double &count
     counted += w;
     for (int a : {a1, a2, a3})
       if (a < nlocal) forget_angle(a, tag[a1], tag[a2], tag[a3]);
-    for (int k = 0; k < 4; k++) al[n][k] = al[nal - 1][k];
-    nal--;
   }
-  neighbor->nanglelist = nal;
+  neighbor->nanglelist = kept;
   return energy;
 }
 
