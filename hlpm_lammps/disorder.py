@@ -1,4 +1,5 @@
-"""Scattered bond strengths, reproducible (interaction.strength_scatter; docs/physics.md#disorder).
+"""Disorder, reproducible (docs/physics.md#disorder): scattered bond strengths
+(interaction.strength_scatter) and jittered sites (lattice.jitter).
 
 Each bond's failure strain is the mode's eps times a factor w drawn from a distribution of mean 1:
 Weibull of modulus m, or normal of coefficient of variation cov (cut at 0.05). The draw is a
@@ -20,6 +21,7 @@ import numpy as np
 from scipy import integrate, special
 
 GOLDEN = 0x9E3779B97F4A7C15
+SITE_STREAM = 0xD1B54A32D192ED03  # added to a site's draws: a stream apart from the bonds'
 NORMAL_FLOOR = 0.05  # a normal factor is cut here: no bond of zero or negative strength
 _MASK = (1 << 64) - 1
 
@@ -87,3 +89,26 @@ def info(interaction, seed):
         return None
     return {"kind": interaction.strength_scatter, "classes": interaction.strength_classes, "seed": int(seed),
             "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov, "factors": _factors(interaction).tolist()}
+
+
+def jitter_offsets(n, dimension, fraction, r0, seed):
+    """(n, 3) m: each site's move, uniform in [-fraction r0, fraction r0] along each of the
+    lattice's dimension axes (x; x, y; x, y, z), the draw of axis a of the site with LAMMPS id i
+    being u = splitmix64((i << 32) + a + seed x golden + SITE_STREAM) / 2^64."""
+    out = np.zeros((n, 3))
+    if not fraction:
+        return out
+    ids = np.arange(1, n + 1, dtype=np.uint64)
+    base = np.uint64((int(seed) * GOLDEN + SITE_STREAM) & _MASK)
+    for a in range(dimension):
+        with np.errstate(over="ignore"):
+            z = (ids << np.uint64(32)) + np.uint64(a) + base
+        u = (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+        out[:, a] = (2.0 * u - 1.0) * fraction * r0
+    return out
+
+
+def rest_lengths_sq(positions, bonds):
+    """Each bond's squared rest length (m^2) at the sites, as bond_style hlpm/harmonic rest forms it."""
+    d = positions[bonds[:, 0]] - positions[bonds[:, 1]]
+    return d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]

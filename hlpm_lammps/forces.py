@@ -22,6 +22,11 @@ class BondForces:
         self.types = model.bond_types
         self.K = np.array([bt.k / 2.0 for bt in self.types])[self.btype]
         self.r0 = np.array([bt.r0 for bt in self.types])[self.btype]
+        rest_sq = getattr(model, "rest_sq", None)  # a jittered lattice's own rest lengths (hlpm/harmonic rest)
+        self.scale = None  # the break check's stretch factor (r0_type / r_rest)^2 of each bond, jittered
+        if rest_sq is not None:
+            self.scale = self.r0 * self.r0 / rest_sq
+            self.r0 = np.sqrt(rest_sq)
         self.harmonic = all(bt.table is None and bt.quartic is None for bt in self.types)
         soft = [bt.softening for bt in self.types]
         self.softening = any(sp is not None for sp in soft)  # bond_style hlpm/softening: every type softens
@@ -135,6 +140,8 @@ class BondForces:
         keep[index] = False
         self.pairs, self.btype = self.pairs[keep], self.btype[keep]
         self.K, self.r0 = self.K[keep], self.r0[keep]
+        if self.scale is not None:
+            self.scale = self.scale[keep]
         if self.softening:
             self.d0, self.df, self.h = self.d0[keep], self.df[keep], self.h[keep]
         self._index()
@@ -338,7 +345,8 @@ class ForceField:
         """One fix hlpm/break check per bond type, in type order; returns broken (k, 2) pairs.
 
         Per type: burning (thermal), then compression (every bond shorter than its type's
-        r_compress breaks), then stretch: a bond is a candidate when r^2 > r_break^2; each
+        r_compress breaks), then stretch: a bond is a candidate when r^2 > r_break^2 (a jittered
+        lattice's bond: r^2 (r0 / r_rest)^2, in both checks); each
         particle picks one of its candidates (:func:`mutual_picks`, fix hlpm/break's rule); a bond
         breaks only when it is the pick of both its particles.  After every type, angle_limits
         (theta_c, theta_t) rad: every angular term outside them goes, its bonds kept.
@@ -354,6 +362,7 @@ class ForceField:
         b = self.bonds
         rsq = b.rsq(x)
         th = self.thermal
+        measure = lambda rsq: rsq if b.scale is None else rsq * b.scale  # noqa: E731  (jittered: at each bond's strain)
         for t, bt in enumerate(b.types):
             if th is not None and th.th.burns:  # fix hlpm/break's burn: every bond of a burned particle first
                 hot = th.burning(np.flatnonzero(b.btype == t))
@@ -363,7 +372,7 @@ class ForceField:
                     broken.append(pairs)
                     rsq = rsq[keep]
             if bt.r_compress is not None:  # fix hlpm/break's compress: every bond shorter than r_compress
-                crushed = np.flatnonzero((b.btype == t) & (rsq < bt.r_compress * bt.r_compress))
+                crushed = np.flatnonzero((b.btype == t) & (measure(rsq) < bt.r_compress * bt.r_compress))
                 if crushed.size:
                     pairs, _, keep = self._break(x, crushed, v, half_dt)
                     broken.append(pairs)
@@ -371,7 +380,7 @@ class ForceField:
                     rsq = rsq[keep]
             if bt.r_break is None:
                 continue
-            stretch = rsq if th is None else th.stretch(rsq)
+            stretch = measure(rsq) if th is None else th.stretch(rsq)
             cand = np.flatnonzero((b.btype == t) & (stretch > bt.r_break * bt.r_break))
             if cand.size == 0:
                 continue

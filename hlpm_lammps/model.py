@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 from . import lattice as lat
 from . import potentials
 from .errors import CaseError
-from .disorder import scatter
+from .disorder import jitter_offsets, rest_lengths_sq, scatter
 from .fracture_energy import case_failure_strain, soften
 from .laws import make_law
 from .loads import resolve_loads, resolve_probes
@@ -45,6 +45,8 @@ class Structure:
     angles: np.ndarray = field(default_factory=lambda: EMPTY_TRIPLETS)  # (a, centre, b) 0-based
     angle_type: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     angle_types: tuple = ()
+    rest_sq: np.ndarray | None = None  # (m,) m^2: each bond's squared rest length, a jittered lattice's (else the type's r0)
+    sites: np.ndarray | None = None  # (n, 3) m: a jittered lattice's perfect sites, which loads and probes select by
     contact: ContactLaw | None = None
     impactor: Impactor | None = None
     supports: tuple = ()
@@ -66,6 +68,11 @@ class Structure:
     def all_positions(self):
         """(n + rigid, 3) m: the specimen's positions, then the rigid particles', in id order."""
         return np.vstack([self.positions] + [r.position[None, :] for r in self.rigid])
+
+    @property
+    def perfect_sites(self):
+        """(n, 3) m: the lattice's sites before any jitter (faces, probes and boxes select by them)."""
+        return self.positions if self.sites is None else self.sites
 
     @property
     def n_particles(self):
@@ -195,6 +202,14 @@ def _angle_types(law, angles):
     return np.zeros(len(angles), np.int64), (law.angle_type,)
 
 
+def _contact_cut(r0, bonds, positions, jitter):
+    """The contact cut-off (m): r0; a jittered lattice's shortest rest length, so that no pair is in
+    contact at rest and no bond breaks into contact (fix hlpm/break's contact keyword needs that)."""
+    if not jitter or len(bonds) == 0:
+        return r0
+    return float(np.sqrt(rest_lengths_sq(positions, bonds).min()))
+
+
 def _time_step(case, omega, mass, impactor):
     """(dt, dt_stable, n_steps): dt_safety x the limit unless the case sets dt; n_steps as the
     case asks (protocol.n_steps, or duration / dt rounded up to a whole step)."""
@@ -223,7 +238,9 @@ def build_model(case):
     if inter.breaking and inter.failure == "softening":
         law = soften(law, material.failure_strain, eps)
     mass = potentials.particle_mass(material, spec)
-    positions, body, bonds, bond_type, angles = _specimen(case, law)
+    sites, body, bonds, bond_type, angles = _specimen(case, law)
+    positions = sites + jitter_offsets(len(sites), 1 if spec.kind == "chain" else spec.dimension, spec.jitter, spec.r0,
+                                       case.protocol.seed)  # after bonding: the perfect lattice's neighbours
     law, bond_type = scatter(law, bonds, bond_type, inter, case.protocol.seed)  # strength classes, if any
     angle_type, angle_types = _angle_types(law, angles)
     bond_types, laws, thermal = law.bond_types, (law,), None
@@ -237,7 +254,10 @@ def build_model(case):
                           area=spec.area, positions=positions, mass=mass,
                           body=body, bonds=bonds, bond_type=bond_type, bond_types=bond_types, angles=angles,
                           angle_type=angle_type, angle_types=angle_types,
-                          contact=ContactLaw(inter.contact_stiffness * k, spec.r0) if inter.contact else None,
+                          rest_sq=rest_lengths_sq(positions, bonds) if spec.jitter else None,
+                          sites=sites if spec.jitter else None,
+                          contact=ContactLaw(inter.contact_stiffness * k, _contact_cut(spec.r0, bonds, positions, spec.jitter))
+                          if inter.contact else None,
                           impactor=impactor, supports=make_supports(case.supports, k, spec.r0, mass))
     omega = with_rigid_stiffness(max(ph.omega_max(mass, structure) for ph in laws), mass, impactor, structure.supports)
     if impactor is not None and case.impactor.contact == "no_slip":
@@ -245,11 +265,11 @@ def build_model(case):
     dt, dt_stable, n_steps = _time_step(case, omega, mass, impactor)
     if thermal is not None:  # protocol.duration is the heating time: relax_steps per thermal step
         n_steps = thermal.n_thermal * thermal.relax_steps
-    probes = resolve_probes(case, positions, cKDTree(positions))
+    probes = resolve_probes(case, sites, cKDTree(sites))
     if impactor is not None:
         probes = probes + [deflection_probe(positions, impactor, spec.r0)]
     return Model(**{**structure.__dict__, "impactor": impactor},
-                 name=case.name, case=case, law=law, loads=resolve_loads(case, positions, body), probes=probes,
+                 name=case.name, case=case, law=law, loads=resolve_loads(case, sites, body), probes=probes,
                  dt=dt, dt_stable=dt_stable, omega_max=omega, n_steps=n_steps, wave_speed=law.wave_speed(mass),
                  breaking=inter.breaking, break_every=inter.break_every, series_every=case.outputs.series_every if thermal is None else thermal.relax_steps,
                  dump_every=case.outputs.dump_every, dump_digits=case.outputs.dump_digits, bond_dump=case.outputs.bond_dump, thermo_every=case.outputs.thermo_every,

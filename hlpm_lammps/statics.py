@@ -12,6 +12,7 @@ field over the central part of the body.
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
 
 from .forces import ForceField
 from .loads import face_share, select
@@ -61,6 +62,9 @@ def hessian(model):
     case = getattr(model, "case", None)  # (a bare Structure, stability.py's, has no case: never turned)
     if case is not None and case.lattice.orientation:  # turned: cells whose diagonal is below r0 hold one site at most
         spacing = r0 / np.sqrt(2) * (1 - 1e-9)
+    if model.rest_sq is not None:  # jittered: cells whose diagonal is below the closest pair's distance
+        closest = cKDTree(x0).query(x0, k=2)[0][:, 1].min()
+        spacing = closest / np.sqrt(max(d, 2)) * (1 - 1e-9)
     M = int(np.ceil(2 * reach / spacing + 1e-9)) + 1
     cell = np.floor((x0 - x0.min(axis=0)) / spacing + 1e-6).astype(np.int64) % M
     colour = cell[:, 0] + M * cell[:, 1] + M * M * cell[:, 2]
@@ -93,8 +97,8 @@ def tension_test(model, stress=1.0e6, region=(0.25, 0.75)):
     x = model.positions
     r0 = model.r0
     n = model.n_particles
-    left = select(x, "left", r0, "tension.left")
-    right = select(x, "right", r0, "tension.right")
+    left = select(model.perfect_sites, "left", r0, "tension.left")  # (a jittered lattice's faces: its perfect sites')
+    right = select(model.perfect_sites, "right", r0, "tension.right")
     f = np.zeros((n, d))
     f[right, 0] = stress * face_share(model.case.lattice, "right", x, right.size)
     fixed = np.zeros((n, d), bool)

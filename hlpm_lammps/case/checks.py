@@ -144,6 +144,24 @@ def cracks_in_a_plane(case):
                 fail(f"geometry.bodies.{b}.cracks: a chain has no plane for a crack segment (use a 2D or 3D lattice)")
 
 
+JITTER_LAWS = ("alpha", "two_layer")  # harmonic bonds alone: bond_style hlpm/harmonic's rest keyword
+
+
+def jittered_sites(case):
+    """A jittered lattice's bonds rest at their own lengths (bond_style hlpm/harmonic rest): what carries that."""
+    jitter, inter = case.lattice.jitter, case.interaction
+    if not jitter:
+        return
+    if inter.law not in JITTER_LAWS:
+        fail(f"lattice.jitter = {jitter:g}: needs harmonic axial bonds (law {' or '.join(JITTER_LAWS)}); law = "
+             f"'{inter.law}' " + ("has angular terms whose rest angles would not follow the jittered sites (not yet)"
+                                  if inter.law in ("alpha_beta", "alpha_cross") else "rests at the type's r0"))
+    if inter.breaking and inter.failure == "softening":
+        fail("lattice.jitter: not with failure = 'softening' yet (bond_style hlpm/softening rests at the type's r0)")
+    if case.thermal is not None:
+        fail("lattice.jitter: not with the thermal model yet (bond_style hlpm/thermal rests at the type's r0)")
+
+
 def phase_regions(case):
     """Every region of a phase overlaps some body (in the x-y plane)."""
     from .geometry import box_meets, circle_meets, rectangle
@@ -243,4 +261,5 @@ def rigid_reach(case):
 #: the order the model builder met them, but the law's mapping after the checks its table sampling
 #: relies on (a table law with a bad nu and a short table reports the table first)
 CHECKS = (quartic_restrictions, two_layer_nu, breaking_strain, force_table_reach, law_mapping, flat_punch,
-          planar_velocities, thermal_model, load_magnitudes, rigid_reach, phase_regions, cracks_in_a_plane)
+          planar_velocities, thermal_model, load_magnitudes, rigid_reach, phase_regions, cracks_in_a_plane,
+          jittered_sites)

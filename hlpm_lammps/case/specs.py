@@ -76,6 +76,10 @@ class LatticeSpec(Spec):
     orientation: Num(0.0, "triangular: the lattice turned by this many degrees about z against the bodies' boxes, "
                           "loads and supports (0: rows along x; a turned lattice has a site at each box's lower "
                           "corner and fill does not apply)", lo=-360.0, hi=360.0)
+    jitter: Num(0.0, "each site moved by up to this fraction of r0 along each axis of the lattice, drawn from "
+                     "its id and protocol.seed; bonds keep the perfect lattice's neighbours and rest at the "
+                     "jittered sites' distances, so the body starts stress-free (docs/physics.md#disorder)",
+                lo=0.0, hi=0.25)
 
     @classmethod
     def prepare(cls, data):

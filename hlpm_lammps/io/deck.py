@@ -209,6 +209,29 @@ def _break_commands(model):
     return breaks
 
 
+REST_SITES = "d_x0 d_y0 d_z0"  # a jittered lattice's reference sites (bond_style hlpm/harmonic rest)
+
+
+def rest_sites(model):
+    """(the fix before read_data, the set after it) of a jittered lattice: each atom's reference
+    site, its start position, from which bond_style hlpm/harmonic rest takes each bond's rest length
+    (a resumed run's come from its restart: the set is a start value)."""
+    if model.rest_sq is None:
+        return "# (rest lengths: each bond type's r0)", ""
+    return (f"fix             sites all property/atom {REST_SITES} ghost yes  # reference sites: the bonds' rest lengths",
+            "variable        x0 atom x\nvariable        y0 atom y\nvariable        z0 atom z\n"
+            f"set             group all d_x0 v_x0 d_y0 v_y0 d_z0 v_z0  {thermal_deck.START}")
+
+
+def _bond_lines(model):
+    """The law's bond_style and bond_coeff lines; a jittered lattice's bonds rest at their sites' distance."""
+    lines = model.law.bond_lines(model.units)
+    if model.rest_sq is not None:
+        assert lines[0].split() == ["bond_style", "hlpm/harmonic"], lines[0]  # (case.checks.jittered_sites)
+        lines = [f"bond_style      hlpm/harmonic rest {REST_SITES}"] + lines[1:]
+    return lines
+
+
 def _neigh_style(model):
     """Rigid particles are far bigger than r0; a quartic chain's pair list lives in a box one r0 wide."""
     if model.rigid or (model.law.needs_pair_style and model.kind == "chain"):
@@ -242,10 +265,12 @@ def render(model, with_plugin=False):
         "# (loaded at lmp's start: hlpm_lammps registers it in the lammps.plugins entry point group)",
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
-        bond_coeffs="\n".join((model.law.bond_lines(u) if model.thermal is None else thermal_deck.bond_lines(model))
+        bond_coeffs="\n".join((_bond_lines(model) if model.thermal is None else thermal_deck.bond_lines(model))
                                + _angle_lines(model) + _pair_lines(model)),
         special_bonds="\n".join(_special_line(model)),
         thermal_atoms=thermal_deck.property_line(model),
+        rest_sites_fix=rest_sites(model)[0],
+        rest_sites_set=rest_sites(model)[1],
         thermal_commands=thermal_deck.commands(model),
         dump_extra=dump_extra(model),
         skin=deck_number(skin, "length", u),
