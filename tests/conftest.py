@@ -1,6 +1,7 @@
 """Shared helpers: the shipped cases, small variants of them, and the environment's executables."""
 
 import os
+import re
 import subprocess
 import sys
 from importlib import resources
@@ -159,3 +160,15 @@ def resumed_as_whole(monkeypatch, tmp_path, c, stop=4, chunks=8):
     broke = (tmp_path / "cut" / "broken_bonds.dat").read_text().count("\n") - 1
     resume_case(tmp_path / "cut", progress=False)
     return tmp_path / "whole", tmp_path / "cut", broke
+
+
+RESTART_VERSION = int(re.search(r"constexpr int RESTART_VERSION = (\d+);",
+                                (Path(__file__).parents[1] / "hlpm_lammps" / "native" / "hlpm_common.h").read_text())[1])
+
+
+def tag32(style, version=RESTART_VERSION):
+    """hlpm_common.cpp's record tag: FNV-1a of the style's name, then the record version, 31 bits."""
+    h = 2166136261
+    for c in style.encode():
+        h = ((h ^ c) * 16777619) % 2**32
+    return ((h ^ version) * 16777619) % 2**32 & 0x7FFFFFFF

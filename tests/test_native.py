@@ -16,6 +16,8 @@ import pytest
 from hlpm_lammps import native
 from hlpm_lammps.errors import CaseError
 
+from conftest import RESTART_VERSION, tag32
+
 BIN = Path(sys.executable).parent
 
 
@@ -203,14 +205,6 @@ def test_with_plugin_the_deck_carries_the_library_for_a_bare_lammps(tmp_path):
     assert "Loaded 1 plugins" not in done.stdout and (out / "series.dat").stat().st_size > 0
 
 
-def _tag32(style, version=2):
-    """hlpm_common.cpp's record tag: FNV-1a of the style's name, then the record version, 31 bits."""
-    h = 2166136261
-    for c in style.encode():
-        h = ((h ^ c) * 16777619) % 2**32
-    return ((h ^ version) * 16777619) % 2**32 & 0x7FFFFFFF
-
-
 def test_a_bond_style_record_of_another_version_is_an_error(tmp_path):
     """bond_style hlpm/harmonic's coefficients in a restart start with its tag: a file whose tag
     differs (an older version wrote the coefficients bare) is refused by name."""
@@ -219,10 +213,10 @@ def test_a_bond_style_record_of_another_version_is_an_error(tmp_path):
     done = _lmp(tmp_path, HEAD + "bond_style hlpm/harmonic\nbond_coeff * 1.0 1.0\nrun 0\nwrite_restart ok.restart\n")
     assert done.returncode == 0, done.stdout[-1500:]
     data = bytearray((tmp_path / "ok.restart").read_bytes())
-    tag = struct.pack("<ii", _tag32("bond_style hlpm/harmonic"), 2)  # tag and the 2 bond types
+    tag = struct.pack("<ii", tag32("bond_style hlpm/harmonic"), 2)  # tag and the 2 bond types
     assert data.count(tag) == 1
     at = data.find(tag)
-    data[at:at + 4] = struct.pack("<i", _tag32("bond_style hlpm/harmonic", 1))
+    data[at:at + 4] = struct.pack("<i", tag32("bond_style hlpm/harmonic", RESTART_VERSION - 1))
     (tmp_path / "bad.restart").write_bytes(bytes(data))
     read = HEAD.split("region")[0] + "read_restart {}\nrun 0\n"
     assert _lmp(tmp_path, read.format("ok.restart")).returncode == 0

@@ -11,7 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import BIN, hlpm_env, run_lmp
+from conftest import BIN, hlpm_env, run_lmp, tag32
 
 R0 = 1e-3  # m
 K = 50.0  # bond_coeff K (E = K dr^2 while elastic, J/m^2)
@@ -315,21 +315,13 @@ fix damage all hlpm/damage
     assert _history(tmp_path, 0)[(1, 3)] == x1 - R0
 
 
-def _tag32(style, version=2):
-    """hlpm_common.cpp's record tag: FNV-1a of the style's name, then the record version, 31 bits."""
-    h = 2166136261
-    for c in style.encode():
-        h = ((h ^ c) * 16777619) % 2**32
-    return ((h ^ version) * 16777619) % 2**32 & 0x7FFFFFFF
-
-
 def test_a_foreign_damage_record_is_refused(tmp_path):
     """fix hlpm/damage's global record carries its tag and count: a restart whose count differs
     is one error naming the fix."""
     _data(tmp_path / "data.lmp", [(0.0, 0.0), (R0, 0.0)], [(1, 2)])
     _run(tmp_path, _head() + "run 0 post no\nwrite_restart ok.restart\n")
     data = bytearray((tmp_path / "ok.restart").read_bytes())
-    head = struct.pack("<dd", float(_tag32("fix hlpm/damage")), 1.0)
+    head = struct.pack("<dd", float(tag32("fix hlpm/damage")), 1.0)
     assert data.count(head) == 1
     at = data.find(head)
     data[at + 8:at + 16] = struct.pack("<d", 2.0)
