@@ -21,11 +21,12 @@ class BondForces:
         self.btype = model.bond_type.copy()
         self.types = model.bond_types
         self.K = np.array([bt.k / 2.0 for bt in self.types])[self.btype]
-        self.r0 = np.array([bt.r0 for bt in self.types])[self.btype]
+        self.r0_type = np.array([bt.r0 for bt in self.types])[self.btype]  # the nominal length r_break is written for
+        self.r0 = self.r0_type
         rest_sq = getattr(model, "rest_sq", None)  # a jittered lattice's own rest lengths (hlpm/harmonic rest)
         self.scale = None  # the break check's stretch factor (r0_type / r_rest)^2 of each bond, jittered
         if rest_sq is not None:
-            self.scale = self.r0 * self.r0 / rest_sq
+            self.scale = self.r0_type * self.r0_type / rest_sq
             self.r0 = np.sqrt(rest_sq)
         self.harmonic = all(bt.table is None and bt.quartic is None for bt in self.types)
         soft = [bt.softening for bt in self.types]
@@ -139,7 +140,7 @@ class BondForces:
         keep = np.ones(len(self.pairs), bool)
         keep[index] = False
         self.pairs, self.btype = self.pairs[keep], self.btype[keep]
-        self.K, self.r0 = self.K[keep], self.r0[keep]
+        self.K, self.r0, self.r0_type = self.K[keep], self.r0[keep], self.r0_type[keep]
         if self.scale is not None:
             self.scale = self.scale[keep]
         if self.softening:

@@ -247,7 +247,7 @@ def build_model(case):
     if case.thermal is not None:  # phases mixed per bond, staggered heat steps (thermal_model.py)
         from .thermal_model import build_thermal
 
-        thermal, bond_types, bond_type, laws = build_thermal(case, law, positions, bonds, bond_type, mass)
+        thermal, bond_types, bond_type, laws = build_thermal(case, law, sites, bonds, bond_type, mass)  # (phases and faces by the perfect sites)
     k = law.ks[0]
     impactor = None if case.impactor is None else make_impactor(case.impactor, k, spec.r0, positions)
     structure = Structure(kind=spec.kind, dimension=spec.dimension, r0=spec.r0, thickness=spec.thickness,

@@ -159,8 +159,9 @@ class ThermalBonds:
         self.K0, self.base_r0 = self.K0[keep], self.base_r0[keep]
 
     def stretch(self, rsq):
-        """The breaking check's measure of each bond: r^2 over its thermal scale (r_t / r0)^2."""
-        scale = self.bonds.r0 / self.base_r0
+        """The breaking check's measure of each bond: r^2 over (r_t / r0)^2, r0 its type's (a
+        jittered bond's r_t holds its own rest length too)."""
+        scale = self.bonds.r0 / self.bonds.r0_type
         return rsq / (scale * scale)
 
     def burning(self, index):

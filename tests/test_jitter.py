@@ -12,6 +12,7 @@ import pytest
 from hlpm_lammps.calibrate import calibrate
 from hlpm_lammps.case import CaseError
 from hlpm_lammps.forces import ForceField
+from hlpm_lammps.model import build_model
 from hlpm_lammps.verify import compare
 
 from conftest import case, model, resumed_as_whole, small_fracture, small_fracture_verified_on_two_ranks
@@ -111,3 +112,23 @@ def test_a_resumed_jittered_run_is_the_same(monkeypatch, tmp_path):
 def test_refusals(extra, words):
     with pytest.raises(CaseError, match=words):
         case("poisson_fracture_021", *extra, "lattice.jitter=0.1")
+
+
+def test_verify_passes_on_a_jittered_thermal_case(tmp_path):
+    """The small microwave plate (tests/test_thermal_model.py) jittered: bond_style hlpm/thermal rest
+    takes each bond's r0 from its sites, and fix hlpm/break's mechanical stretch holds it; the
+    engines agree (temperatures to 1e-10 of the rise, the same breaks to the horizon)."""
+    from hlpm_lammps.case import Case
+
+    from test_thermal_model import small_microwave
+
+    raw = small_microwave().to_dict()
+    raw["lattice"]["jitter"] = 0.1
+    c = Case.from_dict(raw)
+    m = build_model(c)
+    f, _ = ForceField(m).compute(m.all_positions)
+    assert np.abs(f).max() < 1e-9 * m.law.ks[0] * m.r0  # stress-free at the start temperature
+    out = compare(c, tmp_path)
+    assert out["bonds_broken"]["reference"] > 10 and out["temperature_diff_rel"] <= 1e-10
+    assert out["breaks_identical_to_horizon"] and out["ok"], out
+    assert "bond_style      hlpm/thermal rest d_x0 d_y0 d_z0" in (tmp_path / "lammps" / "in.lmp").read_text()

@@ -158,8 +158,6 @@ def jittered_sites(case):
                                   if inter.law in ("alpha_beta", "alpha_cross") else "rests at the type's r0"))
     if inter.breaking and inter.failure == "softening":
         fail("lattice.jitter: not with failure = 'softening' yet (bond_style hlpm/softening rests at the type's r0)")
-    if case.thermal is not None:
-        fail("lattice.jitter: not with the thermal model yet (bond_style hlpm/thermal rests at the type's r0)")
 
 
 def phase_regions(case):

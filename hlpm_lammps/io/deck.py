@@ -224,11 +224,13 @@ def rest_sites(model):
 
 
 def _bond_lines(model):
-    """The law's bond_style and bond_coeff lines; a jittered lattice's bonds rest at their sites' distance."""
-    lines = model.law.bond_lines(model.units)
+    """The law's (or the thermal model's) bond_style and bond_coeff lines; a jittered lattice's
+    bonds rest at their sites' distance."""
+    lines = model.law.bond_lines(model.units) if model.thermal is None else thermal_deck.bond_lines(model)
     if model.rest_sq is not None:
-        assert lines[0].split() == ["bond_style", "hlpm/harmonic"], lines[0]  # (case.checks.jittered_sites)
-        lines = [f"bond_style      hlpm/harmonic rest {REST_SITES}"] + lines[1:]
+        style = lines[0].split()
+        assert style[1] in ("hlpm/harmonic", "hlpm/thermal") and len(style) == 2, lines[0]  # (case.checks.jittered_sites)
+        lines = [f"{lines[0]} rest {REST_SITES}"] + lines[1:]
     return lines
 
 
@@ -265,7 +267,7 @@ def render(model, with_plugin=False):
         "# (loaded at lmp's start: hlpm_lammps registers it in the lammps.plugins entry point group)",
         dimension=2 if model.dimension == 2 else 3,
         boundary="s s p" if model.dimension == 2 else "s s s",
-        bond_coeffs="\n".join((_bond_lines(model) if model.thermal is None else thermal_deck.bond_lines(model))
+        bond_coeffs="\n".join(_bond_lines(model)
                                + _angle_lines(model) + _pair_lines(model)),
         special_bonds="\n".join(_special_line(model)),
         thermal_atoms=thermal_deck.property_line(model),

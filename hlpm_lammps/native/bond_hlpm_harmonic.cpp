@@ -43,60 +43,22 @@ void BondHlpmHarmonic::arm(FixHlpmBreak *fix, int type, double cutsq)
 
 void BondHlpmHarmonic::settings(int narg, char **arg)
 {
-  rest_names.clear();
-  if (narg == 0) return;
-  if (narg != 4 || std::strcmp(arg[0], "rest") != 0)
-    error->all(FLERR, "Illegal bond_style hlpm/harmonic command: bond_style hlpm/harmonic [rest d_X d_Y d_Z]");
-  for (int d = 1; d < 4; d++) {
-    if (std::strncmp(arg[d], "d_", 2) != 0 || !arg[d][2])
-      error->all(FLERR, "bond_style hlpm/harmonic rest: {} is no per-atom property d_name", arg[d]);
-    rest_names.emplace_back(arg[d] + 2);
-  }
+  rest_sites.settings(lmp, STYLE, narg, arg);
 }
 
 void BondHlpmHarmonic::init_style()
 {
-  if (!sited()) return;
-  for (int d = 0; d < 3; d++) {
-    int flag, cols;
-    rest_index[d] = atom->find_custom(rest_names[d].c_str(), flag, cols);
-    if (rest_index[d] < 0 || flag != 1 || cols != 0)
-      error->all(FLERR, "bond_style hlpm/harmonic rest needs fix property/atom d_{} (ghost yes)", rest_names[d]);
-  }
-}
-
-void BondHlpmHarmonic::sites()
-{
-  if (!sited()) return;
-  for (int d = 0; d < 3; d++) site[d] = atom->dvector[rest_index[d]];
+  rest_sites.init(lmp, STYLE);
 }
 
 void BondHlpmHarmonic::write_restart_settings(FILE *fp)
 {
-  int n = (int) rest_names.size();
-  std::fwrite(&n, sizeof(int), 1, fp);
-  for (const auto &name : rest_names) {
-    int len = (int) name.size() + 1;
-    std::fwrite(&len, sizeof(int), 1, fp);
-    std::fwrite(name.c_str(), sizeof(char), len, fp);
-  }
+  rest_sites.write_restart(fp);
 }
 
 void BondHlpmHarmonic::read_restart_settings(FILE *fp)
 {
-  int n = 0;
-  HLPM::read_shared(lmp, fp, &n, 1);
-  if (n != 0 && n != 3) error->all(FLERR, "bond_style hlpm/harmonic: a restart record with {} rest properties", n);
-  rest_names.clear();
-  for (int d = 0; d < n; d++) {
-    int len = 0;
-    HLPM::read_shared(lmp, fp, &len, 1);
-    if (len < 2 || len > 256) error->all(FLERR, "bond_style hlpm/harmonic: a rest property name of {} bytes in the restart", len);
-    std::vector<char> name(len);
-    HLPM::read_shared(lmp, fp, name.data(), len);
-    name[len - 1] = '\0';
-    rest_names.emplace_back(name.data());
-  }
+  rest_sites.read_restart(lmp, STYLE, fp);
 }
 
 void BondHlpmHarmonic::compute(int eflag, int vflag)
@@ -229,7 +191,7 @@ void *BondHlpmHarmonic::extract(const char *str, int &dim)
 double BondHlpmHarmonic::memory_usage()
 {
   double bytes = Bond::memory_usage() + (double) (atom->nbondtypes + 1) * (2 * sizeof(double) + sizeof(int));
-  for (const auto &name : rest_names) bytes += (double) name.capacity();
+  bytes += rest_sites.memory_usage();
   return bytes + (double) cut.capacity() * sizeof(double) + (double) cands.capacity() * sizeof(Candidate);
 }
 

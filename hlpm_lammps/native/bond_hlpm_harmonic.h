@@ -17,7 +17,6 @@
 #include "hlpm_common.h"
 
 #include <cmath>
-#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -42,13 +41,12 @@ class BondHlpmHarmonic : public Bond {
   void write_restart_settings(FILE *) override;
   void read_restart_settings(FILE *) override;
 
-  // the reference sites' arrays now (a grown atom array is a new one): at each force pass, and
-  // by a caller of stretch_scale() outside it
-  void sites();
   // whether rest lengths come from the atoms' reference sites (keyword rest)
-  bool sited() const { return !rest_names.empty(); }
+  bool sited() const { return rest_sites.on(); }
+  // the sites' arrays now: before stretch_scale() outside a force pass
+  void sites() { rest_sites.refresh(atom); }
   // fix hlpm/break's stretch factor of the bond i1-i2 of type t: (r0 / r_rest)^2 (1 unless sited)
-  double stretch_scale(int i1, int i2, int t) const { return sited() ? r0[t] * r0[t] / rest_sq(i1, i2) : 1.0; }
+  double stretch_scale(int i1, int i2, int t) const { return sited() ? r0[t] * r0[t] / rest_sites.sq(i1, i2) : 1.0; }
 
   // fix (checking bond type type, breaking past r^2 = cutsq) checks at this step's force pass;
   // fix nullptr: the pass sets those bonds aside and applies them after the others, unchecked
@@ -66,19 +64,10 @@ class BondHlpmHarmonic : public Bond {
   std::vector<double> cut;  // per bond type: the r^2 past which the force pass sets a bond aside
   std::vector<HLPM::Candidate> cands;  // this check's candidates, in the bond list's order
   const void *paged[3] = {nullptr, nullptr, nullptr};  // x, the bond and the angle list when pages() last ran
-  std::vector<std::string> rest_names;  // keyword rest: the reference sites' properties (empty: the type's r0)
-  int rest_index[3] = {-1, -1, -1};  // their places in atom->dvector (init_style)
-  const double *site[3] = {nullptr, nullptr, nullptr};  // their arrays now (sites(), at each force pass)
+  HLPM::RestSites rest_sites;  // keyword rest (off: each type's r0)
 
-  // |X_i1 - X_i2|^2 of the reference sites
-  double rest_sq(int i1, int i2) const
-  {
-    double dx = site[0][i1] - site[0][i2], dy = site[1][i1] - site[1][i2], dz = site[2][i1] - site[2][i2];
-    return dx * dx + dy * dy + dz * dz;
-  }
   // the rest length of the bond i1-i2 of type t
-  double rest(int i1, int i2, int t) const { return sited() ? std::sqrt(rest_sq(i1, i2)) : r0[t]; }
-
+  double rest(int i1, int i2, int t) const { return sited() ? std::sqrt(rest_sites.sq(i1, i2)) : r0[t]; }
   template <int DIM, bool CHECK> void eval(int eflag);
   // a bond of type t and rest length rr at r^2 = rsq: its energy, and fbond = F / r, as bond_style
   // harmonic computes them

@@ -36,6 +36,7 @@ void BondHlpmThermal::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   double *T = temperatures();
+  sites();
   double **x = atom->x, **f = atom->f;
   int **bl = neighbor->bondlist;
   int nlocal = atom->nlocal, newton = force->newton_bond;
@@ -43,7 +44,7 @@ void BondHlpmThermal::compute(int eflag, int vflag)
     int i1 = bl[n][0], i2 = bl[n][1], t = bl[n][2];
     double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
     double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    double dr = r - rest_length(t, T[i1], T[i2]);
+    double dr = r - rest_length(t, i1, i2, T[i1], T[i2]);
     double rk = stiffness(t, T[i1], T[i2]) * dr;
     double fbond = r > 0.0 ? -2.0 * rk / r : 0.0;
     double ebond = eflag ? rk * dr : 0.0;
@@ -59,6 +60,26 @@ void BondHlpmThermal::compute(int eflag, int vflag)
     }
     if (evflag) ev_tally(i1, i2, nlocal, newton, ebond, fbond, dx, dy, dz);
   }
+}
+
+void BondHlpmThermal::settings(int narg, char **arg)
+{
+  rest_sites.settings(lmp, STYLE, narg, arg);
+}
+
+void BondHlpmThermal::init_style()
+{
+  rest_sites.init(lmp, STYLE);
+}
+
+void BondHlpmThermal::write_restart_settings(FILE *fp)
+{
+  rest_sites.write_restart(fp);
+}
+
+void BondHlpmThermal::read_restart_settings(FILE *fp)
+{
+  rest_sites.read_restart(lmp, STYLE, fp);
 }
 
 void BondHlpmThermal::coeff(int narg, char **arg)
@@ -100,7 +121,7 @@ double BondHlpmThermal::equilibrium_distance(int t)
 }
 
 // a header (tag, type count), the coefficients, then per type the table's point count (int) and
-// its T_k and f_k
+// its T_k and f_k, then the keyword rest's names
 void BondHlpmThermal::write_restart(FILE *fp)
 {
   int n = atom->nbondtypes;
@@ -112,6 +133,7 @@ void BondHlpmThermal::write_restart(FILE *fp)
     std::fwrite(softT[t].data(), sizeof(double), npt, fp);
     std::fwrite(softf[t].data(), sizeof(double), npt, fp);
   }
+  write_restart_settings(fp);
 }
 
 void BondHlpmThermal::read_restart(FILE *fp)
@@ -130,13 +152,15 @@ void BondHlpmThermal::read_restart(FILE *fp)
     HLPM::read_shared(lmp, fp, softf[t].data(), npt);
     setflag[t] = 1;
   }
+  read_restart_settings(fp);
 }
 
 double BondHlpmThermal::single(int t, double rsq, int i, int j, double &fforce)
 {
   double *T = temperatures();
+  sites();
   double r = std::sqrt(rsq);
-  double dr = r - rest_length(t, T[i], T[j]);
+  double dr = r - rest_length(t, i, j, T[i], T[j]);
   double rk = stiffness(t, T[i], T[j]) * dr;
   fforce = r > 0.0 ? -2.0 * rk / r : 0.0;
   return rk * dr;
@@ -147,7 +171,7 @@ double BondHlpmThermal::memory_usage()
 {
   double bytes = Bond::memory_usage();
   int n = atom->nbondtypes + 1;
-  bytes += (double) n * (4 * sizeof(double) + sizeof(int));
+  bytes += (double) n * (4 * sizeof(double) + sizeof(int)) + rest_sites.memory_usage();
   for (size_t t = 0; t < softT.size(); t++) bytes += (double) (softT[t].capacity() + softf[t].capacity()) * sizeof(double);
   return bytes;
 }

@@ -191,6 +191,7 @@ void FixHlpmBreak::post_integrate()
   grow();
   ready = false;
   T = Tb = nullptr;
+  if (thermal) thermal->sites();  // (keyword rest: mechanical() reads the sites)
   if (thermal || !burn_name.empty()) {
     T = per_atom("T");
     if (!burn_name.empty()) Tb = per_atom(burn_name);
@@ -389,7 +390,7 @@ bool FixHlpmBreak::ours(const int *b) const
 // (r0_t / r_t)^2 of a bond of type btype at its end atoms' d_T: s = r^2 times this
 double FixHlpmBreak::mechanical(int i1, int i2) const
 {
-  double ratio = thermal->equilibrium_distance(btype) / thermal->rest_length(btype, T[i1], T[i2]);
+  double ratio = thermal->equilibrium_distance(btype) / thermal->rest_length(btype, i1, i2, T[i1], T[i2]);
   return ratio * ratio;
 }
 

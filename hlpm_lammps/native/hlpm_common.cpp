@@ -199,3 +199,67 @@ void HLPM::refuse_hybrid(LAMMPS *lmp, const char *style)
                     "at a rebuild only, so an angle removed in place would go on acting; use a single angle style",
                     style, force->angle_style);
 }
+
+void HLPM::RestSites::settings(LAMMPS *lmp, const char *style, int narg, char **arg)
+{
+  names.clear();
+  if (narg == 0) return;
+  if (narg != 4 || std::strcmp(arg[0], "rest") != 0)
+    lmp->error->all(FLERR, "Illegal {} command: {} [rest d_X d_Y d_Z]", style, style);
+  for (int d = 1; d < 4; d++) {
+    if (std::strncmp(arg[d], "d_", 2) != 0 || !arg[d][2])
+      lmp->error->all(FLERR, "{} rest: {} is no per-atom property d_name", style, arg[d]);
+    names.emplace_back(arg[d] + 2);
+  }
+}
+
+void HLPM::RestSites::init(LAMMPS *lmp, const char *style)
+{
+  for (size_t d = 0; d < names.size(); d++) {
+    int flag, cols;
+    index[d] = lmp->atom->find_custom(names[d].c_str(), flag, cols);
+    if (index[d] < 0 || flag != 1 || cols != 0)
+      lmp->error->all(FLERR, "{} rest needs fix property/atom d_{} (ghost yes)", style, names[d]);
+  }
+}
+
+void HLPM::RestSites::refresh(Atom *atom)
+{
+  if (!on()) return;
+  for (int d = 0; d < 3; d++) site[d] = atom->dvector[index[d]];
+}
+
+void HLPM::RestSites::write_restart(FILE *fp) const
+{
+  int n = (int) names.size();
+  std::fwrite(&n, sizeof(int), 1, fp);
+  for (const auto &name : names) {
+    int len = (int) name.size() + 1;
+    std::fwrite(&len, sizeof(int), 1, fp);
+    std::fwrite(name.c_str(), sizeof(char), len, fp);
+  }
+}
+
+void HLPM::RestSites::read_restart(LAMMPS *lmp, const char *style, FILE *fp)
+{
+  int n = 0;
+  read_shared(lmp, fp, &n, 1);
+  if (n != 0 && n != 3) lmp->error->all(FLERR, "{}: a restart record with {} rest properties", style, n);
+  names.clear();
+  for (int d = 0; d < n; d++) {
+    int len = 0;
+    read_shared(lmp, fp, &len, 1);
+    if (len < 2 || len > 256) lmp->error->all(FLERR, "{}: a rest property name of {} bytes in the restart", style, len);
+    std::vector<char> name(len);
+    read_shared(lmp, fp, name.data(), len);
+    name[len - 1] = '\0';
+    names.emplace_back(name.data());
+  }
+}
+
+double HLPM::RestSites::memory_usage() const
+{
+  double bytes = 0.0;
+  for (const auto &name : names) bytes += (double) name.capacity();
+  return bytes;
+}
