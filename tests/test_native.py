@@ -307,3 +307,38 @@ def test_an_unusable_plugin_is_not_auto_loaded(copied, capsys):
     folder = native.plugin_dir()
     assert folder != str(copied) and not Path(folder).exists()
     assert "not the library its build made" in capsys.readouterr().err
+
+
+REST = HEAD + """fix sites all property/atom d_x0 d_y0 d_z0 ghost yes
+set atom 1 d_x0 0.0
+set atom 2 d_x0 0.9
+set atom 3 d_x0 2.2
+create_bonds single/bond 1 1 2
+create_bonds single/bond 1 2 3
+bond_style hlpm/harmonic rest d_x0 d_y0 d_z0
+bond_coeff * 2.0 1.0
+thermo_style custom step ebond
+thermo_modify format float %.17g
+"""
+
+
+def _ebond(stdout):
+    rows = re.findall(r"^\s*0\s+(\S+)\s*$", stdout, re.M)
+    return float(rows[-1])
+
+
+def test_rest_lengths_from_the_sites_and_from_a_restart(tmp_path):
+    """bond_style hlpm/harmonic rest: the bonds at x = 0, 1, 2 rest at 0.9 and 1.3 (their sites'
+    distances, not the type's r0 = 1): E = K ((1 - 0.9)^2 + (1 - 1.3)^2) = 0.2; a restart keeps
+    the keyword (its record names the properties), so read_restart alone computes the same; a
+    site's property missing is one error naming it."""
+    done = _lmp(tmp_path, REST + "run 0\nwrite_restart r.restart\n")
+    assert done.returncode == 0, done.stdout[-1500:]
+    assert _ebond(done.stdout) == pytest.approx(2.0 * (0.1 ** 2 + 0.3 ** 2), rel=1e-12)
+    again = HEAD.split("region")[0] + ("read_restart r.restart\nfix sites all property/atom d_x0 d_y0 d_z0 ghost yes\n"
+                                       "thermo_style custom step ebond\nthermo_modify format float %.17g\nrun 0\n")
+    done2 = _lmp(tmp_path, again)
+    assert done2.returncode == 0, done2.stdout[-1500:]
+    assert _ebond(done2.stdout) == _ebond(done.stdout)
+    bad = _lmp(tmp_path, REST.replace("rest d_x0 d_y0 d_z0", "rest d_x0 d_y0 d_w0") + "run 0\n")
+    assert bad.returncode != 0 and "rest needs fix property/atom d_w0" in bad.stdout, bad.stdout[-1500:]
