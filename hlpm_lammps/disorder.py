@@ -67,15 +67,53 @@ def _factors(interaction):
                          interaction.strength_cov)
 
 
-def scatter(law, bonds, bond_type, interaction, seed):
+FIELD_STREAM = 0x94D049BB133111EB  # added to a correlated field's draws: a stream apart from the sites' and bonds'
+FEATURES = 512  # the correlated field's cosines
+FIELD_ROWS = 16384  # points per block of the field's sum (a block's phases: FIELD_ROWS x FEATURES doubles)
+
+
+def _stream(index, seed, stream):
+    """u in [0, 1) of each uint64 index of a stream: splitmix64(index + seed x golden + stream) / 2^64."""
+    with np.errstate(over="ignore"):
+        z = np.asarray(index, np.uint64) + np.uint64((int(seed) * GOLDEN + stream) & _MASK)
+    return (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+
+
+def correlated_uniforms(points, length, seed):
+    """u in (0, 1) at points ((m, 3), m): the standard normal CDF of a Gaussian random field of unit
+    variance and covariance exp(-d^2 / (2 length^2)), d the distance. The field is a sum of FEATURES
+    cosines, sqrt(2 / F) sum_f cos(k_f . x + phi_f), with wave vectors k_f of independent N(0,
+    1 / length^2) components and phases uniform in [0, 2 pi) (random Fourier features), all drawn
+    from the seed alone: a bond's value is a function of its place and the seed, on any rank."""
+    f = np.arange(FEATURES, dtype=np.uint64)
+    u1, u2 = (_stream(4 * f + np.uint64(a), seed, FIELD_STREAM) for a in (0, 1))
+    u3, u4 = (_stream(4 * f + np.uint64(a), seed, FIELD_STREAM) for a in (2, 3))
+    radius = np.sqrt(-2.0 * np.log1p(-u1))  # Box-Muller: two normals from (u1, u2), a third from (u3, u4)
+    k = np.column_stack([radius * np.cos(2 * math.pi * u2), radius * np.sin(2 * math.pi * u2),
+                         np.sqrt(-2.0 * np.log1p(-u3)) * np.cos(2 * math.pi * u4)]) / length
+    phase = 2 * math.pi * _stream(4 * f + np.uint64(FEATURES * 4), seed, FIELD_STREAM)
+    field = np.empty(len(points))
+    for a in range(0, len(points), FIELD_ROWS):  # blocks: the phases of every point at once would not fit
+        block = points[a:a + FIELD_ROWS]
+        field[a:a + FIELD_ROWS] = np.cos(block @ k.T + phase).sum(axis=1) * math.sqrt(2.0 / FEATURES)
+    return np.clip(0.5 * special.erfc(-field / math.sqrt(2.0)), 0.0, 1.0 - 2.0 ** -53)
+
+
+def scatter(law, bonds, bond_type, interaction, seed, sites=None):
     """(the law with one bond type per shell and class, the bonds' new types) for
     interaction.strength_scatter; the law and types as they are for "none". A type's break
-    distance is s r0 (1 + eps w_c), eps the shell's failure strain."""
+    distance is s r0 (1 + eps w_c), eps the shell's failure strain. With a correlation length
+    the bonds' u come from correlated_uniforms at their midpoints (sites: the perfect lattice's,
+    (n, 3) m), else from their ids alone."""
     if interaction.strength_scatter == "none":
         return law, bond_type
     k = interaction.strength_classes
     w = _factors(interaction)
-    cls = np.minimum((uniforms(bonds + 1, seed) * k).astype(np.int64), k - 1)
+    if interaction.strength_correlation_length:
+        u = correlated_uniforms(0.5 * (sites[bonds[:, 0]] + sites[bonds[:, 1]]), interaction.strength_correlation_length, seed)
+    else:
+        u = uniforms(bonds + 1, seed)
+    cls = np.minimum((u * k).astype(np.int64), k - 1)
     types = []
     for bt in law.bond_types:
         eps = None if bt.r_break is None else bt.r_break / bt.r0 - 1.0
@@ -88,7 +126,8 @@ def info(interaction, seed):
     if interaction.strength_scatter == "none":
         return None
     return {"kind": interaction.strength_scatter, "classes": interaction.strength_classes, "seed": int(seed),
-            "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov, "factors": _factors(interaction).tolist()}
+            "weibull_m": interaction.weibull_m, "cov": interaction.strength_cov, "factors": _factors(interaction).tolist(),
+            "correlation_length_m": interaction.strength_correlation_length}
 
 
 def jitter_offsets(n, dimension, fraction, r0, seed):
@@ -99,11 +138,8 @@ def jitter_offsets(n, dimension, fraction, r0, seed):
     if not fraction:
         return out
     ids = np.arange(1, n + 1, dtype=np.uint64)
-    base = np.uint64((int(seed) * GOLDEN + SITE_STREAM) & _MASK)
     for a in range(dimension):
-        with np.errstate(over="ignore"):
-            z = (ids << np.uint64(32)) + np.uint64(a) + base
-        u = (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+        u = _stream((ids << np.uint64(32)) + np.uint64(a), seed, SITE_STREAM)
         out[:, a] = (2.0 * u - 1.0) * fraction * r0
     return out
 

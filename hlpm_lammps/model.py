@@ -241,7 +241,7 @@ def build_model(case):
     sites, body, bonds, bond_type, angles = _specimen(case, law)
     positions = sites + jitter_offsets(len(sites), 1 if spec.kind == "chain" else spec.dimension, spec.jitter, spec.r0,
                                        case.protocol.seed)  # after bonding: the perfect lattice's neighbours
-    law, bond_type = scatter(law, bonds, bond_type, inter, case.protocol.seed)  # strength classes, if any
+    law, bond_type = scatter(law, bonds, bond_type, inter, case.protocol.seed, sites)  # strength classes, if any
     angle_type, angle_types = _angle_types(law, angles)
     bond_types, laws, thermal = law.bond_types, (law,), None
     if case.thermal is not None:  # phases mixed per bond, staggered heat steps (thermal_model.py)

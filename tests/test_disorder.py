@@ -104,3 +104,51 @@ def test_a_resumed_weibull_run_is_the_same(monkeypatch, tmp_path, stop):
     assert broke > 10
     for f in ("series.dat", "broken_bonds.dat"):
         assert (cut / f).read_bytes() == (whole / f).read_bytes(), f
+
+
+def test_the_correlated_field_has_its_covariance():
+    """correlated_uniforms' field, read back through the normal quantile: unit variance, zero mean,
+    and the correlation exp(-d^2 / (2 l^2)) at d = 0.5, 1 and 2 l (40,000 point pairs over a
+    domain of 400 l: sampling error ~0.01, the finite feature count's ~1/sqrt(512) = 0.04 at most)."""
+    from scipy.special import ndtri
+
+    rng = np.random.default_rng(7)
+    length = 1e-3
+    x = np.column_stack([rng.uniform(0, 0.4, 40000), rng.uniform(0, 0.4, 40000), np.zeros(40000)])
+    g = ndtri(disorder.correlated_uniforms(x, length, seed=3))
+    assert abs(g.mean()) < 0.05 and g.std() == pytest.approx(1.0, abs=0.05)
+    for d in (0.5, 1.0, 2.0):
+        step = np.array([d * length, 0.0, 0.0])
+        h = ndtri(disorder.correlated_uniforms(x + step, length, seed=3))
+        assert np.corrcoef(g, h)[0, 1] == pytest.approx(math.exp(-d * d / 2), abs=0.06)
+    other = ndtri(disorder.correlated_uniforms(x, length, seed=4))
+    assert abs(np.corrcoef(g, other)[0, 1]) < 0.05
+
+
+def test_a_correlation_length_makes_neighbours_alike():
+    """With strength_correlation_length = 10 r0, bonds sharing a particle fall in the same class
+    far more often than the 1/16 of independent draws; the model records the length."""
+    m = model("poisson_fracture_021", *WEIBULL, "interaction.strength_correlation_length=0.004")
+    plain = model("poisson_fracture_021", *WEIBULL)
+    k = m.case.interaction.strength_classes
+
+    def alike(mod):
+        first = {}
+        same = total = 0
+        for (a, b), t in zip(mod.bonds.tolist(), (mod.bond_type % k).tolist()):
+            for p in (a, b):
+                if p in first:
+                    same += first[p] == t
+                    total += 1
+                else:
+                    first[p] = t
+        return same / total
+
+    assert alike(m) > 0.5 and alike(plain) < 0.1
+    assert np.bincount(m.bond_type % k, minlength=k).min() > 0
+    assert disorder.info(m.case.interaction, 0)["correlation_length_m"] == 0.004
+
+
+def test_verify_passes_on_a_correlated_weibull_case(tmp_path):
+    out = compare(small_fracture(*WEIBULL, "interaction.strength_correlation_length=0.001"), tmp_path)
+    assert out["ok"] and out["broken_sets_identical"] and out["bonds_broken"]["lammps"] > 50, out

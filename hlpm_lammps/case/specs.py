@@ -138,6 +138,9 @@ class InteractionSpec(Spec):
     weibull_m: Num(None, "strength_scatter = 'weibull': the Weibull modulus m (dimensionless)", lo=0.5, hi=100.0)
     strength_cov: Num(None, "strength_scatter = 'normal': the strength's coefficient of variation (dimensionless)",
                       lo=0.001, hi=0.5)
+    strength_correlation_length: Num(0.0, "strength_scatter: the length over which the bonds' draws are correlated, "
+                                          "m (a Gaussian random field at the bonds' midpoints, covariance exp(-d^2 / "
+                                          "(2 l^2)); 0: each bond's draw its own)", lo=0.0)
     strength_classes: Int(16, "strength_scatter: classes of equal probability the factors come in (one bond type "
                               "and one fix hlpm/break each)", ge=2, le=64)
     k2_over_k1: Num(1.0 / 3.0, "two_layer: second- over nearest-neighbour stiffness (dimensionless)",
@@ -166,6 +169,8 @@ class InteractionSpec(Spec):
             fail("{loc}.strength_scatter = 'weibull' needs {loc}.weibull_m (the Weibull modulus)")
         if self.strength_scatter == "normal" and self.strength_cov is None:
             fail("{loc}.strength_scatter = 'normal' needs {loc}.strength_cov (the coefficient of variation)")
+        if self.strength_correlation_length and self.strength_scatter == "none":
+            fail("{loc}.strength_correlation_length: needs {loc}.strength_scatter (weibull or normal)")
         if self.strength_scatter != "none" and self.failure == "softening":
             fail("{loc}.strength_scatter: not with failure = 'softening' yet (its tail would need scattering too)")
         if self.q <= self.p:
