@@ -46,15 +46,11 @@ the same G_c, for comparison), and the table's rows.
 import argparse
 import json
 import math
-import subprocess
-import sys
-import tempfile
-from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import numpy as np
 
-BIN = Path(sys.executable).parent
+from studies import run_case, study_folder, two_at_a_time
+
 E, NU, RHO, SIGMA_TS, G_C = 3.26e9, 1.0 / 3.0, 1100.0, 62.86e6, 1000.0
 W = H = 0.04  # m
 A = 0.012  # m, the pre-crack
@@ -84,16 +80,7 @@ def case(r0, mode):
 
 
 def run(r0, mode, root):
-    from hlpm_lammps.case import dumps_toml
-
-    d = case(r0, mode)
-    path = root / f"{d['name']}.toml"
-    path.write_text(dumps_toml(d))
-    out = root / d["name"]
-    p = subprocess.run([str(BIN / "hlpm"), "run", str(path), "--out", str(out), "--quiet"], capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{d['name']}: hlpm run failed: {p.stderr[-1500:]}")
-    return measure(out, r0, mode)
+    return measure(run_case(case(r0, mode), root), r0, mode)
 
 
 def measure(out, r0, mode):
@@ -134,12 +121,8 @@ def main():
     ap.add_argument("--out", help="keep the run folders here (default: a temporary folder)")
     args = ap.parse_args()
     r0s = (0.4e-3, 0.2e-3) if args.quick else (0.4e-3, 0.2e-3, 0.1e-3)
-    tmp = None if args.out else tempfile.TemporaryDirectory(prefix="convergence_")
-    root = Path(args.out or tmp.name)
-    root.mkdir(parents=True, exist_ok=True)
-    jobs = [(r0, mode) for r0 in sorted(r0s, reverse=True) for mode in MODES]
-    with ThreadPoolExecutor(max_workers=2) as pool:  # two serial runs at once (2 cores here)
-        rows = list(pool.map(lambda j: run(*j, root), jobs))
+    with study_folder(args.out, "convergence_") as root:
+        rows = two_at_a_time(lambda r0, mode: run(r0, mode, root), [(r0, mode) for r0 in sorted(r0s, reverse=True) for mode in MODES])
     print(f"LEFM guide: peak load {lefm_peak():.1f} N (K_Ic = sqrt(E G_c) = {math.sqrt(E * G_C) / 1e6:.3f} MPa m^0.5)")
     print("| mode | r0 mm | particles | eps_failure | G_lattice J/m^2 | peak N | at s | crack mm | bonds broken | G_meas J/m^2 | G_meas/G_c | healthy | loop s |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -155,8 +138,6 @@ def main():
         ratios = [r["G_ratio"] for r in mine if r["G_ratio"] is not None]
         out[f"G_ratio_{mode}"] = max(ratios, key=lambda g: abs(g - 1)) if ratios else None
     out["rows"] = rows
-    if tmp:
-        tmp.cleanup()
     print(json.dumps(out))
 
 

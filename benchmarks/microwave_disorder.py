@@ -25,15 +25,13 @@ import json
 import math
 import shutil
 import subprocess
-import sys
-import tempfile
 import tomllib
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-BIN = Path(sys.executable).parent
+from studies import BIN, study_folder, two_at_a_time
+
 CASE = Path(__file__).resolve().parents[1] / "cases" / "microwave_pyrite_calcite.toml"
 JITTERS = (0.0, 0.1, 0.2)
 ORIENTATIONS = (0.0, 15.0)
@@ -91,22 +89,17 @@ def main():
     ap.add_argument("--pictures", help="copy each run's fracture-density picture into this folder")
     ap.add_argument("--reuse", action="store_true", help="measure the runs already complete in --out again, run the rest")
     args = ap.parse_args()
-    tmp = None if args.out else tempfile.TemporaryDirectory(prefix="microwave_disorder_")
-    root = Path(args.out or tmp.name)
-    root.mkdir(parents=True, exist_ok=True)
     if args.pictures:
         Path(args.pictures).mkdir(parents=True, exist_ok=True)
-    jobs = [(j, o) for j in JITTERS for o in ORIENTATIONS]
-    with ThreadPoolExecutor(max_workers=2) as pool:  # two serial runs at once (2 cores here)
-        rows = list(pool.map(lambda job: run(*job, root, args.pictures, args.reuse), jobs))
+    with study_folder(args.out, "microwave_disorder_") as root:
+        rows = two_at_a_time(lambda j, o: run(j, o, root, args.pictures, args.reuse),
+                             [(j, o) for j in JITTERS for o in ORIENTATIONS])
     print("| jitter | orientation | bonds broken | breaks measured | S | theta_6 deg | healthy |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['jitter']:g} | {r['orientation_deg']:g} | {r['bonds_broken']} | {r['breaks_measured']} | "
               f"{r['S']:.3f} | {r['theta6_deg']:.1f} | {r['health_ok']} |")
     print(f"(directions spread uniformly: S ~ 1/sqrt(N) = {1 / math.sqrt(max(1, min(r['breaks_measured'] for r in rows))):.3f})")
-    if tmp:
-        tmp.cleanup()
     print(json.dumps({"rows": rows}))
 
 

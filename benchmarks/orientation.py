@@ -22,13 +22,8 @@ orientations and the peak loads' spread (largest over smallest, minus 1), and th
 import argparse
 import json
 import math
-import subprocess
-import sys
-import tempfile
-from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
-
-from convergence import A, BIN, H, case, measure
+from convergence import A, H, case, measure
+from studies import run_case, study_folder, two_at_a_time
 
 R0 = 0.4e-3
 ORIENTATIONS = (0.0, 15.0, 30.0)
@@ -58,15 +53,7 @@ def folded(deg):
 
 
 def run(crack, orientation, disordered, root):
-    from hlpm_lammps.case import dumps_toml
-
-    d = job_case(crack, orientation, disordered)
-    path = root / f"{d['name']}.toml"
-    path.write_text(dumps_toml(d))
-    out = root / d["name"]
-    p = subprocess.run([str(BIN / "hlpm"), "run", str(path), "--out", str(out), "--quiet"], capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{d['name']}: hlpm run failed: {p.stderr[-1500:]}")
+    out = run_case(job_case(crack, orientation, disordered), root)
     r = measure(out, R0, "brittle")
     dirs = r["crack_directions_deg"] or []
     main_dir = folded(dirs[0]) if dirs else None  # (the metric lists the cracks longest first)
@@ -79,12 +66,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="keep the run folders here (default: a temporary folder)")
     args = ap.parse_args()
-    tmp = None if args.out else tempfile.TemporaryDirectory(prefix="orientation_")
-    root = Path(args.out or tmp.name)
-    root.mkdir(parents=True, exist_ok=True)
     jobs = [(c, o, dis) for c in CRACKS for dis in (False, True) for o in ORIENTATIONS]
-    with ThreadPoolExecutor(max_workers=2) as pool:  # two serial runs at once (2 cores here)
-        rows = list(pool.map(lambda j: run(*j, root), jobs))
+    with study_folder(args.out, "orientation_") as root:
+        rows = two_at_a_time(lambda *job: run(*job, root), jobs)
     print("| pre-crack | disorder | orientation | peak N | direction deg | crack mm | bonds broken | healthy |")
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
@@ -101,8 +85,6 @@ def main():
             peaks = [r["peak_load_N"] for r in mine]
             out[f"{key}_peak_spread"] = max(peaks) / min(peaks) - 1
     out["rows"] = rows
-    if tmp:
-        tmp.cleanup()
     print(json.dumps(out))
 
 
