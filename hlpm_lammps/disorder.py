@@ -20,6 +20,8 @@ import math
 import numpy as np
 from scipy import integrate, special
 
+from .errors import CaseError
+
 GOLDEN = 0x9E3779B97F4A7C15
 SITE_STREAM = 0xD1B54A32D192ED03  # added to a site's draws: a stream apart from the bonds'
 NORMAL_FLOOR = 0.05  # a normal factor is cut here: no bond of zero or negative strength
@@ -102,7 +104,9 @@ def correlated_uniforms(points, length, seed):
 def scatter(law, bonds, bond_type, interaction, seed, sites=None):
     """(the law with one bond type per shell and class, the bonds' new types) for
     interaction.strength_scatter; the law and types as they are for "none". A type's break
-    distance is s r0 (1 + eps w_c), eps the shell's failure strain. With a correlation length
+    distance is s r0 (1 + eps w_c), eps the shell's failure strain; a softening type's peak
+    stretch is d0 w_c and its zero-force stretch df / w_c, so that every bond keeps the energy its
+    separation dissipates, (1/2) k d0 df, and the crack's G_c. With a correlation length
     the bonds' u come from correlated_uniforms at their midpoints (sites: the perfect lattice's,
     (n, 3) m), else from their ids alone."""
     if interaction.strength_scatter == "none":
@@ -116,6 +120,14 @@ def scatter(law, bonds, bond_type, interaction, seed, sites=None):
     cls = np.minimum((u * k).astype(np.int64), k - 1)
     types = []
     for bt in law.bond_types:
+        if bt.softening is not None:  # the peak scattered, each bond's fracture energy (d0 df) kept
+            d0, df = bt.softening
+            if d0 * w.max() >= df / w.max():
+                raise CaseError(f"interaction.strength_scatter: the strongest class (factor {w.max():.3g}) would peak at "
+                                f"{d0 * w.max():.3g} m, past where its force ends ({df / w.max():.3g} m): its tail is too "
+                                "short at this r0 for this scatter (refine r0 or narrow the scatter)")
+            types += [dataclasses.replace(bt, softening=(d0 * wc, df / wc), r_break=bt.r0 + df / wc) for wc in w]
+            continue
         eps = None if bt.r_break is None else bt.r_break / bt.r0 - 1.0
         types += [dataclasses.replace(bt, r_break=None if eps is None else bt.r0 * (1.0 + eps * wc)) for wc in w]
     return dataclasses.replace(law, bond_types=tuple(types)), bond_type * k + cls

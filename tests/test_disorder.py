@@ -81,7 +81,9 @@ def test_verify_on_two_ranks(tmp_path):
 @pytest.mark.parametrize("extra,message", [
     (("interaction.strength_scatter='weibull'",), r"^interaction\.strength_scatter = 'weibull' needs interaction\.weibull_m"),
     (("interaction.strength_scatter='normal'",), r"^interaction\.strength_scatter = 'normal' needs interaction\.strength_cov"),
-    ((*WEIBULL, "interaction.failure='softening'", "material.G_c=1000"), r"^interaction\.strength_scatter: not with failure = 'softening'"),
+    (("interaction.strength_scatter='normal'", "interaction.strength_cov=0.5", "interaction.failure='softening'",
+      "material.G_c=1000"), r"^interaction\.strength_scatter: the strongest class \(factor 1\.9\d\) would peak at"),
+    (("interaction.strength_correlation_length=0.001",), r"^interaction\.strength_correlation_length: needs interaction\.strength_scatter"),
     ((*WEIBULL, "interaction.strength_classes=1"), r"^interaction\.strength_classes = 1: must be an integer in \[2, 64\]"),
 ])
 def test_refusals(extra, message):
@@ -152,3 +154,23 @@ def test_a_correlation_length_makes_neighbours_alike():
 def test_verify_passes_on_a_correlated_weibull_case(tmp_path):
     out = compare(small_fracture(*WEIBULL, "interaction.strength_correlation_length=0.001"), tmp_path)
     assert out["ok"] and out["broken_sets_identical"] and out["bonds_broken"]["lammps"] > 50, out
+
+
+SOFT_WEIBULL = (*WEIBULL, "interaction.failure='softening'", "material.G_c=1000", "protocol.n_steps=800")
+
+
+def test_softening_bonds_scatter_their_peak_and_keep_their_energy():
+    """Softening with a strength scatter: class c peaks at d0 w_c and ends at df / w_c, so each bond
+    dissipates (1/2) k d0 df, the unscattered bond's, and breaks where its force ends."""
+    plain, soft = model("poisson_fracture_021", *SOFT_WEIBULL[2:]), model("poisson_fracture_021", *SOFT_WEIBULL)
+    d0, df = plain.bond_types[0].softening
+    w = disorder.class_factors("weibull", 16, m=6.0)
+    for c, bt in enumerate(soft.bond_types):
+        assert bt.softening[0] == pytest.approx(d0 * w[c], rel=1e-14) and bt.softening[1] == pytest.approx(df / w[c], rel=1e-14)
+        assert bt.softening[0] * bt.softening[1] == pytest.approx(d0 * df, rel=1e-13)
+        assert bt.r_break == pytest.approx(bt.r0 + bt.softening[1], rel=1e-15)
+
+
+def test_verify_passes_on_a_softening_weibull_case(tmp_path):
+    out = compare(small_fracture(*SOFT_WEIBULL), tmp_path)
+    assert out["ok"] and out["damaged_identical_to_horizon"] and out["bonds_broken"]["lammps"] > 20, out

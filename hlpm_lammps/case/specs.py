@@ -171,8 +171,6 @@ class InteractionSpec(Spec):
             fail("{loc}.strength_scatter = 'normal' needs {loc}.strength_cov (the coefficient of variation)")
         if self.strength_correlation_length and self.strength_scatter == "none":
             fail("{loc}.strength_correlation_length: needs {loc}.strength_scatter (weibull or normal)")
-        if self.strength_scatter != "none" and self.failure == "softening":
-            fail("{loc}.strength_scatter: not with failure = 'softening' yet (its tail would need scattering too)")
         if self.q <= self.p:
             fail(f"{{loc}}.q = {self.q:g}: must be > {{loc}}.p = {self.p:g} (F = -G/r^p + H/r^q)")
         if self.law == "table":
