@@ -11,13 +11,16 @@ from pathlib import Path
 BIN = Path(sys.executable).parent
 
 
-def run_case(d, root, *extra):
-    """d written to root/NAME.toml and run into root/NAME (extra: more hlpm run arguments); the folder."""
+def run_case(d, root, *extra, reuse=False):
+    """d written to root/NAME.toml and run into root/NAME (extra: more hlpm run arguments); the folder.
+    reuse: a run already complete there (its summary.json written, its case.toml d's) is kept."""
     from hlpm_lammps.case import dumps_toml
 
     path = root / f"{d['name']}.toml"
-    path.write_text(dumps_toml(d))
     out = root / d["name"]
+    if reuse and (out / "summary.json").exists() and path.exists() and path.read_text() == dumps_toml(d):
+        return out
+    path.write_text(dumps_toml(d))
     p = subprocess.run([str(BIN / "hlpm"), "run", str(path), "--out", str(out), "--quiet", *extra],
                        capture_output=True, text=True)
     if p.returncode != 0:
