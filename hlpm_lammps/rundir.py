@@ -243,6 +243,9 @@ def _failure_info(model):
     eps = fracture_energy.case_failure_strain(case) if model.breaking else None
     out = fracture_energy.info(case.material.material(), case.lattice, case.interaction, model.law, eps)
     out["scatter"] = disorder.info(case.interaction, case.protocol.seed)
+    out["jitter"] = None if model.rest_sq is None else {
+        "fraction_of_r0": case.lattice.jitter, "seed": int(case.protocol.seed),
+        "rest_length_min_m": float(np.sqrt(model.rest_sq.min())), "rest_length_max_m": float(np.sqrt(model.rest_sq.max()))}
     return out
 
 

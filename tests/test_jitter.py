@@ -132,3 +132,16 @@ def test_verify_passes_on_a_jittered_thermal_case(tmp_path):
     assert out["bonds_broken"]["reference"] > 10 and out["temperature_diff_rel"] <= 1e-10
     assert out["breaks_identical_to_horizon"] and out["ok"], out
     assert "bond_style      hlpm/thermal rest d_x0 d_y0 d_z0" in (tmp_path / "lammps" / "in.lmp").read_text()
+
+
+def test_model_json_records_the_jitter(tmp_path):
+    import json
+    import math
+
+    from hlpm_lammps.runner import run_case
+
+    run_case(small_fracture(*JITTERED, "protocol.n_steps=20"), "reference", tmp_path / "r", progress=False)
+    info = json.loads((tmp_path / "r" / "model.json").read_text())["failure"]
+    assert info["jitter"]["fraction_of_r0"] == 0.1 and info["jitter"]["seed"] == 0
+    r0, reach = 4.0e-4, 2 * math.sqrt(2) * 0.1  # two ends, each moved up to 0.1 r0 along x and y
+    assert (1 - reach) * r0 <= info["jitter"]["rest_length_min_m"] < r0 < info["jitter"]["rest_length_max_m"] <= (1 + reach) * r0
