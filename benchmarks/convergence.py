@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from studies import run_case, study_folder, two_at_a_time
+from studies import by_mode, run_case, study_folder, two_at_a_time
 
 E, NU, RHO, SIGMA_TS, G_C = 3.26e9, 1.0 / 3.0, 1100.0, 62.86e6, 1000.0
 W = H = 0.04  # m
@@ -131,12 +131,7 @@ def main():
               f"{r['peak_load_N']:.1f} | {r['peak_time_s']:.3g} | {r['crack_length_mm']:.1f} | {r['bonds_broken']} | "
               f"{r['G_meas_J_m2'] or float('nan'):.0f} | {r['G_ratio'] or float('nan'):.3f} | {r['health_ok']} | {r['wall_s']:.0f} |")
     out = {"r0_mm": [r * 1e3 for r in r0s], "lefm_peak_N": lefm_peak()}
-    for mode in MODES:
-        mine = [r for r in rows if r["mode"] == mode]
-        peaks = [r["peak_load_N"] for r in mine]
-        out[f"peak_spread_{mode}"] = max(peaks) / min(peaks) - 1 if peaks else None
-        ratios = [r["G_ratio"] for r in mine if r["G_ratio"] is not None]
-        out[f"G_ratio_{mode}"] = max(ratios, key=lambda g: abs(g - 1)) if ratios else None
+    out.update(by_mode(rows, MODES))
     out["rows"] = rows
     print(json.dumps(out))
 

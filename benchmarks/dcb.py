@@ -31,7 +31,7 @@ import json
 import numpy as np
 
 from convergence import DT_SAFETY, E, G_C, MODES, NU, RHO, SIGMA_TS, THICKNESS
-from studies import run_case, study_folder, two_at_a_time
+from studies import by_mode, run_case, study_folder, two_at_a_time
 
 L, H = 0.06, 0.02  # m
 A0 = 0.015  # m, the pre-crack
@@ -99,12 +99,7 @@ def main():
               f"{r['G_ratio'] or float('nan'):.3f} | {r['max_tip_speed_m_s'] or float('nan'):.0f} | {r['health_ok']} | "
               f"{r['wall_s']:.0f} |")
     out = {"r0_mm": [r * 1e3 for r in r0s]}
-    for mode in modes:
-        mine = [r for r in rows if r["mode"] == mode]
-        peaks = [r["peak_load_N"] for r in mine]
-        out[f"peak_spread_{mode}"] = max(peaks) / min(peaks) - 1
-        ratios = [r["G_ratio"] for r in mine if r["G_ratio"] is not None]
-        out[f"G_ratio_{mode}"] = max(ratios, key=lambda g: abs(g - 1)) if ratios else None
+    out.update(by_mode(rows, modes))
     out["rows"] = rows
     print(json.dumps(out))
 

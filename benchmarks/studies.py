@@ -43,3 +43,16 @@ def two_at_a_time(fn, jobs):
     """fn(*job) for each job, two serial runs at once (2 cores here), in the jobs' order."""
     with ThreadPoolExecutor(max_workers=2) as pool:
         return list(pool.map(lambda job: fn(*job), jobs))
+
+
+def by_mode(rows, modes):
+    """peak_spread_<mode> (largest over smallest peak load across the r0 values, minus 1) and
+    G_ratio_<mode> (G_meas / G_c, the one furthest from 1) of each failure mode's rows."""
+    out = {}
+    for mode in modes:
+        mine = [r for r in rows if r["mode"] == mode]
+        peaks = [r["peak_load_N"] for r in mine]
+        out[f"peak_spread_{mode}"] = max(peaks) / min(peaks) - 1 if peaks else None
+        ratios = [r["G_ratio"] for r in mine if r["G_ratio"] is not None]
+        out[f"G_ratio_{mode}"] = max(ratios, key=lambda g: abs(g - 1)) if ratios else None
+    return out
