@@ -79,6 +79,15 @@ def _warn_health(summary):
         print(f"hlpm: warning: incomplete run: it reached step {summary['last_step']} of {planned}", file=sys.stderr)
     for line in warnings(summary["health"]):
         print(f"hlpm: warning: {line}", file=sys.stderr)
+    failure = summary.get("failure") or {}
+    ratio = failure.get("l_ch_over_r0")
+    if failure.get("mode") == "softening" and ratio is not None and ratio < COHESIVE_BONDS:
+        print(f"hlpm: warning: softening: the characteristic length E G_c / sigma_ts^2 is {ratio:.3g} r0, under "
+              f"{COHESIVE_BONDS} r0: the cohesive zone is not resolved, and the peak load still moves with r0 "
+              "(docs/physics.md#fracture-energy)", file=sys.stderr)
+
+
+COHESIVE_BONDS = 4  # l_ch / r0 below which a softening run's peak still moves with r0 (benchmarks/convergence.py, dcb.py)
 
 
 def cmd_deck(args):

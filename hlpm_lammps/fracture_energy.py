@@ -146,12 +146,17 @@ def failure_strain(material, lattice, interaction, law):
 def info(material, lattice, interaction, law, eps):
     """model.json's ``failure``: the mode, the failure strain (softening: where the force ends) and
     the peak strain, the material's G_c (if given) and the lattice's own fracture energy (J/m^2;
-    None for laws other than harmonic): C eps^2, or C eps_0 eps_f for softening bonds."""
+    None for laws other than harmonic): C eps^2, or C eps_0 eps_f for softening bonds; the
+    characteristic length E G_c / sigma_ts^2 (m) and its ratio to r0, with G_c and a strength."""
     c = energy_coefficient(law, lattice)
     mode = interaction.failure if interaction.breaking else "none"
     peak = material.failure_strain if mode == "softening" else eps  # (softening: eps is where the force ends)
+    g_c = material_G_c(material, lattice)
+    strain = material.failure_strain
+    l_ch = None if g_c is None or not strain else g_c / (material.E * strain * strain)  # E G_c / sigma_ts^2
     return {"mode": mode, "eps_failure": eps, "eps_peak": peak,
-            "G_c_J_m2": material_G_c(material, lattice),
+            "G_c_J_m2": g_c, "characteristic_length_m": l_ch,
+            "l_ch_over_r0": None if l_ch is None else l_ch / lattice.r0,
             "G_lattice_J_m2": None if c is None or eps is None else c * peak * eps,
             "energy_coefficient_J_m2": c,
             "E_eps_peak_Pa": None if peak is None else material.E * peak}  # the continuum's stress scale at the peak

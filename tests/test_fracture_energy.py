@@ -191,3 +191,30 @@ def test_verify_passes_on_a_brittle_cracked_plate(tmp_path):
     x0 = np.column_stack([frame["x"], frame["y"]])
     mid = 0.5 * (x0[first[:, 1] - 1] + x0[first[:, 2] - 1])
     assert np.all(np.hypot(mid[:, 0] - 0.002, mid[:, 1] - 0.003) < 3 * 4e-4)  # within 3 r0 of the tip
+
+
+def test_the_characteristic_length_and_the_softening_warning(tmp_path):
+    """model.json's failure.l_ch_over_r0 is E G_c / sigma_ts^2 over r0 (epoxy, G_c 1000 J/m^2:
+    0.825 mm, 2.06 r0 at 0.4 mm); hlpm run warns of a softening run under 4 r0 (its peak still
+    moves with r0), and not of a brittle one."""
+    import json
+    import subprocess
+
+    from hlpm_lammps.case import dumps_toml
+
+    from conftest import BIN, hlpm_env, small_fracture
+
+    m = model("poisson_fracture_021", "interaction.failure='softening'", "material.G_c=1000")
+    info = fe.info(m.case.material.material(), m.case.lattice, m.case.interaction, m.law, 0.05)
+    assert info["characteristic_length_m"] == pytest.approx(3.26e9 * 1000 / 62.86e6 ** 2, rel=1e-3)
+    assert info["l_ch_over_r0"] == pytest.approx(info["characteristic_length_m"] / 4e-4, rel=1e-12)
+    for mode, warned in (("softening", True), ("brittle", False)):
+        path = tmp_path / f"{mode}.toml"
+        path.write_text(dumps_toml(small_fracture(f"interaction.failure='{mode}'", "material.G_c=1000",
+                                                  "protocol.n_steps=50").to_dict()))
+        done = subprocess.run([str(BIN / "hlpm"), "run", str(path), "--out", str(tmp_path / mode), "--engine", "reference"],
+                              capture_output=True, text=True, env=hlpm_env(), timeout=120)
+        assert done.returncode == 0, done.stderr[-1500:]
+        assert ("the cohesive zone is not resolved" in done.stderr) == warned, done.stderr[-1500:]
+        summary = json.loads((tmp_path / mode / "summary.json").read_text())
+        assert summary["failure"]["l_ch_over_r0"] == pytest.approx(2.06, abs=0.01)

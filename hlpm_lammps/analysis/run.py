@@ -127,7 +127,7 @@ def analyse(rundir, engine=None, wall_s=None):
         "energy": balance.summary(),
         "metrics": metrics,
         # how the bonds failed, and the fracture energy that gives this lattice (model.json's failure)
-        "failure": {k: (info.get("failure") or {}).get(k) for k in ("mode", "G_lattice_J_m2")},
+        "failure": {k: (info.get("failure") or {}).get(k) for k in ("mode", "G_lattice_J_m2", "l_ch_over_r0")},
     }
     if metrics.get("crack_length_m") and info["dimension"] == 2:
         # what the cracks took per unit of their area: released by breaks, plus softening's dissipation
