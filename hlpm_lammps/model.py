@@ -202,12 +202,12 @@ def _angle_types(law, angles):
     return np.zeros(len(angles), np.int64), (law.angle_type,)
 
 
-def _contact_cut(r0, bonds, positions, jitter):
+def _contact_cut(r0, rest_sq):
     """The contact cut-off (m): r0; a jittered lattice's shortest rest length, so that no pair is in
     contact at rest and no bond breaks into contact (fix hlpm/break's contact keyword needs that)."""
-    if not jitter or len(bonds) == 0:
+    if rest_sq is None or len(rest_sq) == 0:
         return r0
-    return float(np.sqrt(rest_lengths_sq(positions, bonds).min()))
+    return float(np.sqrt(rest_sq.min()))
 
 
 def _time_step(case, omega, mass, impactor):
@@ -249,15 +249,14 @@ def build_model(case):
 
         thermal, bond_types, bond_type, laws = build_thermal(case, law, sites, bonds, bond_type, mass)  # (phases and faces by the perfect sites)
     k = law.ks[0]
+    rest_sq = rest_lengths_sq(positions, bonds) if spec.jitter else None
     impactor = None if case.impactor is None else make_impactor(case.impactor, k, spec.r0, positions)
     structure = Structure(kind=spec.kind, dimension=spec.dimension, r0=spec.r0, thickness=spec.thickness,
                           area=spec.area, positions=positions, mass=mass,
                           body=body, bonds=bonds, bond_type=bond_type, bond_types=bond_types, angles=angles,
                           angle_type=angle_type, angle_types=angle_types,
-                          rest_sq=rest_lengths_sq(positions, bonds) if spec.jitter else None,
-                          sites=sites if spec.jitter else None,
-                          contact=ContactLaw(inter.contact_stiffness * k, _contact_cut(spec.r0, bonds, positions, spec.jitter))
-                          if inter.contact else None,
+                          rest_sq=rest_sq, sites=sites if spec.jitter else None,
+                          contact=ContactLaw(inter.contact_stiffness * k, _contact_cut(spec.r0, rest_sq)) if inter.contact else None,
                           impactor=impactor, supports=make_supports(case.supports, k, spec.r0, mass))
     omega = with_rigid_stiffness(max(ph.omega_max(mass, structure) for ph in laws), mass, impactor, structure.supports)
     if impactor is not None and case.impactor.contact == "no_slip":
