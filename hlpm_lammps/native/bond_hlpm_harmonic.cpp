@@ -41,26 +41,6 @@ void BondHlpmHarmonic::arm(FixHlpmBreak *fix, int type, double cutsq)
   armed.push_back({fix, type, cutsq});
 }
 
-void BondHlpmHarmonic::settings(int narg, char **arg)
-{
-  rest_sites.settings(lmp, STYLE, narg, arg);
-}
-
-void BondHlpmHarmonic::init_style()
-{
-  rest_sites.init(lmp, STYLE);
-}
-
-void BondHlpmHarmonic::write_restart_settings(FILE *fp)
-{
-  rest_sites.write_restart(fp);
-}
-
-void BondHlpmHarmonic::read_restart_settings(FILE *fp)
-{
-  rest_sites.read_restart(lmp, STYLE, fp);
-}
-
 void BondHlpmHarmonic::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -190,8 +170,7 @@ void *BondHlpmHarmonic::extract(const char *str, int &dim)
 // Bond's own (per-atom energy and virial), the per-type coefficients and this check's candidates
 double BondHlpmHarmonic::memory_usage()
 {
-  double bytes = Bond::memory_usage() + (double) (atom->nbondtypes + 1) * (2 * sizeof(double) + sizeof(int));
-  bytes += rest_sites.memory_usage();
+  double bytes = BondHlpmRest::memory_usage() + (double) (atom->nbondtypes + 1) * (2 * sizeof(double) + sizeof(int));
   return bytes + (double) cut.capacity() * sizeof(double) + (double) cands.capacity() * sizeof(Candidate);
 }
 

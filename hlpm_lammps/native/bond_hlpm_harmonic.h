@@ -13,7 +13,7 @@
 #ifndef LMP_BOND_HLPM_HARMONIC_H
 #define LMP_BOND_HLPM_HARMONIC_H
 
-#include "bond.h"
+#include "bond_hlpm_rest.h"
 #include "hlpm_common.h"
 
 #include <cmath>
@@ -23,9 +23,9 @@ namespace LAMMPS_NS {
 
 class FixHlpmBreak;
 
-class BondHlpmHarmonic : public Bond {
+class BondHlpmHarmonic : public BondHlpmRest {
  public:
-  BondHlpmHarmonic(LAMMPS *lmp) : Bond(lmp) {}
+  BondHlpmHarmonic(LAMMPS *lmp) : BondHlpmRest(lmp, "bond_style hlpm/harmonic") {}
   ~BondHlpmHarmonic() override;
   void compute(int, int) override;
   void coeff(int, char **) override;
@@ -36,17 +36,10 @@ class BondHlpmHarmonic : public Bond {
   double single(int, double, int, int, double &) override;
   void *extract(const char *, int &) override;
   double memory_usage() override;
-  void settings(int, char **) override;
-  void init_style() override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
 
-  // whether rest lengths come from the atoms' reference sites (keyword rest)
-  bool sited() const { return rest_sites.on(); }
-  // the sites' arrays now: before stretch_scale() outside a force pass
-  void sites() { rest_sites.refresh(atom); }
-  // fix hlpm/break's stretch factor of the bond i1-i2 of type t: (r0 / r_rest)^2 (1 unless sited)
-  double stretch_scale(int i1, int i2, int t) const { return sited() ? r0[t] * r0[t] / rest_sites.sq(i1, i2) : 1.0; }
+  // fix hlpm/break's stretch factor of the bond i1-i2 of type t: (r0 / r_rest)^2 (1 unless sited;
+  // sites() first, outside a force pass)
+  double stretch_scale(int i1, int i2, int t) const { return sited() ? r0[t] * r0[t] / rest_sq(i1, i2) : 1.0; }
 
   // fix (checking bond type type, breaking past r^2 = cutsq) checks at this step's force pass;
   // fix nullptr: the pass sets those bonds aside and applies them after the others, unchecked
@@ -64,10 +57,9 @@ class BondHlpmHarmonic : public Bond {
   std::vector<double> cut;  // per bond type: the r^2 past which the force pass sets a bond aside
   std::vector<HLPM::Candidate> cands;  // this check's candidates, in the bond list's order
   const void *paged[3] = {nullptr, nullptr, nullptr};  // x, the bond and the angle list when pages() last ran
-  HLPM::RestSites rest_sites;  // keyword rest (off: each type's r0)
 
   // the rest length of the bond i1-i2 of type t
-  double rest(int i1, int i2, int t) const { return sited() ? std::sqrt(rest_sites.sq(i1, i2)) : r0[t]; }
+  double rest(int i1, int i2, int t) const { return sited() ? std::sqrt(rest_sq(i1, i2)) : r0[t]; }
   template <int DIM, bool CHECK> void eval(int eflag);
   // a bond of type t and rest length rr at r^2 = rsq: its energy, and fbond = F / r, as bond_style
   // harmonic computes them

@@ -62,26 +62,6 @@ void BondHlpmThermal::compute(int eflag, int vflag)
   }
 }
 
-void BondHlpmThermal::settings(int narg, char **arg)
-{
-  rest_sites.settings(lmp, STYLE, narg, arg);
-}
-
-void BondHlpmThermal::init_style()
-{
-  rest_sites.init(lmp, STYLE);
-}
-
-void BondHlpmThermal::write_restart_settings(FILE *fp)
-{
-  rest_sites.write_restart(fp);
-}
-
-void BondHlpmThermal::read_restart_settings(FILE *fp)
-{
-  rest_sites.read_restart(lmp, STYLE, fp);
-}
-
 void BondHlpmThermal::coeff(int narg, char **arg)
 {
   const char *usage = "bond_coeff for hlpm/thermal: type K r0 alpha T_ref [soften N T1 f1 ... TN fN]";
@@ -169,9 +149,9 @@ double BondHlpmThermal::single(int t, double rsq, int i, int j, double &fforce)
 // Bond's own (per-atom energy and virial) plus the per-type coefficients and tables
 double BondHlpmThermal::memory_usage()
 {
-  double bytes = Bond::memory_usage();
+  double bytes = BondHlpmRest::memory_usage();
   int n = atom->nbondtypes + 1;
-  bytes += (double) n * (4 * sizeof(double) + sizeof(int)) + rest_sites.memory_usage();
+  bytes += (double) n * (4 * sizeof(double) + sizeof(int));
   for (size_t t = 0; t < softT.size(); t++) bytes += (double) (softT[t].capacity() + softf[t].capacity()) * sizeof(double);
   return bytes;
 }

@@ -10,24 +10,23 @@
 // tables go into restart files with the coefficients.  rest_length() gives fix hlpm/break r_t.
 //
 // bond_style hlpm/thermal rest d_X d_Y d_Z: r0 is each bond's own, the distance between its atoms'
-// reference sites (HLPM::RestSites, as bond_style hlpm/harmonic rest), in place of the type's; the
+// reference sites (BondHlpmRest, as bond_style hlpm/harmonic rest), in place of the type's; the
 // type's r0 stays the nominal length fix hlpm/break's Rmax is written for (its stretch measure
 // r^2 (r0 / r_t)^2 then holds both the thermal and the site's own length).
 
 #ifndef LMP_BOND_HLPM_THERMAL_H
 #define LMP_BOND_HLPM_THERMAL_H
 
-#include "bond.h"
-#include "hlpm_common.h"
+#include "bond_hlpm_rest.h"
 
 #include <cmath>
 #include <vector>
 
 namespace LAMMPS_NS {
 
-class BondHlpmThermal : public Bond {
+class BondHlpmThermal : public BondHlpmRest {
  public:
-  BondHlpmThermal(LAMMPS *lmp) : Bond(lmp) {}
+  BondHlpmThermal(LAMMPS *lmp) : BondHlpmRest(lmp, "bond_style hlpm/thermal") {}
   ~BondHlpmThermal() override;
   void compute(int, int) override;
   void coeff(int, char **) override;
@@ -36,19 +35,13 @@ class BondHlpmThermal : public Bond {
   void read_restart(FILE *) override;
   double single(int, double, int, int, double &) override;
   double memory_usage() override;
-  void settings(int, char **) override;
-  void init_style() override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
-
-  // the reference sites' arrays now (keyword rest): before rest_length() outside a force pass
-  void sites() { rest_sites.refresh(atom); }
 
   // r_t of the bond i1-i2 of type t, its atoms at temperatures Ti and Tj (K):
-  // r0 (1 + alpha (Tbar - T_ref)), r0 the type's or (keyword rest) the bond's own
+  // r0 (1 + alpha (Tbar - T_ref)), r0 the type's or (keyword rest) the bond's own (sites() first,
+  // outside a force pass)
   double rest_length(int t, int i1, int i2, double Ti, double Tj) const
   {
-    double base = rest_sites.on() ? std::sqrt(rest_sites.sq(i1, i2)) : r0[t];
+    double base = sited() ? std::sqrt(rest_sq(i1, i2)) : r0[t];
     return base * (1.0 + alpha[t] * (0.5 * (Ti + Tj) - tref[t]));
   }
 
@@ -61,7 +54,6 @@ class BondHlpmThermal : public Bond {
  private:
   double *k = nullptr, *r0 = nullptr, *alpha = nullptr, *tref = nullptr;
   std::vector<std::vector<double>> softT, softf;  // per type: the soften table's T_k and f_k
-  HLPM::RestSites rest_sites;  // keyword rest (off: each type's r0)
 
   void allocate();
   double *temperatures();

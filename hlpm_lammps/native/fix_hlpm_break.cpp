@@ -399,7 +399,7 @@ bool FixHlpmBreak::candidate(const int *b, double &s, double &rsq) const
 {
   if (!ours(b)) return false;
   rsq = distsq(atom->x, b[0], b[1]);
-  s = thermal ? rsq * mechanical(b[0], b[1]) : (fused ? rsq * fused->stretch_scale(b[0], b[1], btype) : rsq);
+  s = thermal ? rsq * mechanical(b[0], b[1]) : rsq;  // (hlpm/harmonic, rest or not, checks in its force pass)
   return s > cutsq;
 }
 

@@ -72,35 +72,6 @@ namespace HLPM {
     bool gone;
   };
 
-  // A bond style's keyword rest d_X d_Y d_Z: each bond's rest length is the distance between its
-  // atoms' reference sites, the per-atom properties d_X d_Y d_Z (fix property/atom ... ghost yes,
-  // set once: a jittered lattice's start positions).  The names go into the style's restart record.
-  class RestSites {
-   public:
-    // the style's settings: nothing (rest lengths per type) or rest d_X d_Y d_Z
-    void settings(LAMMPS *lmp, const char *style, int narg, char **arg);
-    // the properties' places in atom->dvector (the style's init_style)
-    void init(LAMMPS *lmp, const char *style);
-    // their arrays now (a grown atom array is a new one): at each force pass, and by a caller
-    // outside it
-    void refresh(Atom *atom);
-    bool on() const { return !names.empty(); }
-    // |X_i1 - X_i2|^2 of the reference sites
-    double sq(int i1, int i2) const
-    {
-      double dx = site[0][i1] - site[0][i2], dy = site[1][i1] - site[1][i2], dz = site[2][i1] - site[2][i2];
-      return dx * dx + dy * dy + dz * dz;
-    }
-    void write_restart(FILE *fp) const;  // rank 0's: the count, then each name (length, bytes)
-    void read_restart(LAMMPS *lmp, const char *style, FILE *fp);
-    double memory_usage() const;
-
-   private:
-    std::vector<std::string> names;
-    int index[3] = {-1, -1, -1};
-    const double *site[3] = {nullptr, nullptr, nullptr};
-  };
-
   // |x_i1 - x_i2|^2
   inline double distsq(double **x, int i1, int i2)
   {
