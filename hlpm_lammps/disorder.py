@@ -38,12 +38,18 @@ def splitmix64(z):
     return z ^ (z >> np.uint64(31))
 
 
+def _stream(index, seed, stream):
+    """u in [0, 1) of each uint64 index of a stream: splitmix64(index + seed x golden + stream) / 2^64."""
+    with np.errstate(over="ignore"):
+        z = np.asarray(index, np.uint64) + np.uint64((int(seed) * GOLDEN + stream) & _MASK)
+    return (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+
+
 def uniforms(ids, seed):
     """u in [0, 1) of each bond, (m, 2) LAMMPS ids (either order), and the seed."""
     lo, hi = np.minimum(ids[:, 0], ids[:, 1]).astype(np.uint64), np.maximum(ids[:, 0], ids[:, 1]).astype(np.uint64)
     with np.errstate(over="ignore"):
-        z = (lo << np.uint64(32)) + hi + np.uint64((int(seed) * GOLDEN) & _MASK)
-    return (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+        return _stream((lo << np.uint64(32)) + hi, seed, 0)
 
 
 def quantile(kind, u, m=None, cov=None):
@@ -72,13 +78,6 @@ def _factors(interaction):
 FIELD_STREAM = 0x94D049BB133111EB  # added to a correlated field's draws: a stream apart from the sites' and bonds'
 FEATURES = 512  # the correlated field's cosines
 FIELD_ROWS = 16384  # points per block of the field's sum (a block's phases: FIELD_ROWS x FEATURES doubles)
-
-
-def _stream(index, seed, stream):
-    """u in [0, 1) of each uint64 index of a stream: splitmix64(index + seed x golden + stream) / 2^64."""
-    with np.errstate(over="ignore"):
-        z = np.asarray(index, np.uint64) + np.uint64((int(seed) * GOLDEN + stream) & _MASK)
-    return (splitmix64(z) >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
 
 
 def correlated_uniforms(points, length, seed):

@@ -60,9 +60,8 @@ def hessian(model):
     reach = np.max(np.linalg.norm(x0[pairs[:, 0]] - x0[pairs[:, 1]], axis=1))
     spacing = r0 * (np.sqrt(3) / 2 if model.kind == "triangular" else 1.0)  # one site per cell on these lattices
     case = getattr(model, "case", None)  # (a bare Structure, stability.py's, has no case: never turned)
-    if case is not None and case.lattice.orientation:  # turned: cells whose diagonal is below r0 hold one site at most
-        spacing = r0 / np.sqrt(2) * (1 - 1e-9)
-    if model.rest_sq is not None:  # jittered: cells whose diagonal is below the closest pair's distance
+    if (case is not None and case.lattice.orientation) or model.rest_sq is not None:
+        # turned or jittered: cells whose diagonal is below the closest pair's distance hold one site at most
         closest = cKDTree(x0).query(x0, k=2)[0][:, 1].min()
         spacing = closest / np.sqrt(max(d, 2)) * (1 - 1e-9)
     M = int(np.ceil(2 * reach / spacing + 1e-9)) + 1
